@@ -17,14 +17,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any, NoReturn
 
-import click
 import numpy as np
 import typer
-
-try:  # typer >= 0.20 vendors its own copy of click
-    from typer._click import exceptions as _typer_click_exceptions
-except ImportError:  # pragma: no cover - older typer uses click itself
-    _typer_click_exceptions = click.exceptions
 
 from uqcore.errors import UQInputError
 
@@ -34,6 +28,13 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
     help="Uncertainty quantification of expensive nonlinear simulations.",
+)
+
+# click's UsageError, reached through typer's public API: typer re-exports BadParameter from
+# whichever click it runs on (the click package, or the copy recent typer vendors), so the
+# CLI imports no distribution it does not declare.
+UsageError: Any = next(
+    cls for cls in typer.BadParameter.__mro__ if cls.__name__ == "UsageError"
 )
 
 EXIT_INPUT = 2
@@ -449,7 +450,7 @@ def main(argv: list[str] | None = None) -> None:
     """The ``uq`` console script; usage errors are one line with exit code 2, too."""
     try:
         rc = app(args=argv, prog_name="uq", standalone_mode=False)
-    except (click.exceptions.UsageError, _typer_click_exceptions.UsageError) as exc:
+    except UsageError as exc:
         message = exc.format_message()
         if "\n" in message.strip():  # `uq` without a command: the help text
             typer.echo(message, err=True)
@@ -457,7 +458,7 @@ def main(argv: list[str] | None = None) -> None:
             where = exc.ctx.command_path if exc.ctx is not None else "uq"
             typer.echo(f"error: {message} (see `{where} --help`)", err=True)
         sys.exit(EXIT_INPUT)
-    except (click.exceptions.Abort, typer.Abort):
+    except typer.Abort:
         typer.echo("interrupted", err=True)
         sys.exit(EXIT_INTERRUPTED)
     sys.exit(rc if isinstance(rc, int) else 0)
