@@ -33,9 +33,7 @@ app = typer.Typer(
 # click's UsageError, reached through typer's public API: typer re-exports BadParameter from
 # whichever click it runs on (the click package, or the copy recent typer vendors), so the
 # CLI imports no distribution it does not declare.
-UsageError: Any = next(
-    cls for cls in typer.BadParameter.__mro__ if cls.__name__ == "UsageError"
-)
+UsageError: Any = next(cls for cls in typer.BadParameter.__mro__ if cls.__name__ == "UsageError")
 
 EXIT_INPUT = 2
 EXIT_INTERRUPTED = 130
