@@ -120,91 +120,53 @@ def plugins(
 
 
 # -- uq run --------------------------------------------------------------------------------
-def compose_study(
-    study: Path | None,
-    *,
-    model: str | None = None,
-    option: list[str] | None = None,
-    random: list[str] | None = None,
-    fixed: list[str] | None = None,
-    design: str | None = None,
-    design_size: int | None = None,
-    design_seed: int | None = None,
-    surrogate: list[str] | None = None,
-    mc: int | None = None,
-    mc_seed: int | None = None,
-    mc_sampler: str | None = None,
-    reference: bool | None = None,
-    level: list[float] | None = None,
-    output: list[str] | None = None,
-    override: list[str] | None = None,
-):
-    """Build a study from an optional file, the composition flags and the overrides."""
-    from uqcore.study.config import apply_override, parse_study, read_toml
-
-    raw: dict[str, Any] = read_toml(study) if study is not None else {}
-    if model is None and "model" not in raw:
-        raise UQInputError("model.name", "missing", "give STUDY.toml or --model NAME")
-    m = raw.setdefault("model", {})
-    if model is not None:
-        m["name"] = model
-    if option:
-        m.setdefault("options", {}).update(_assignments(option, "--option"))
-    if random:
-        from uqcore.study.config import split_assignment
-
-        table = raw.setdefault("random", {})
-        for item in random:
-            key, value = split_assignment(item, "--random")
-            table[key] = value
-    if fixed:
-        raw.setdefault("fixed", {}).update(_numbers(fixed, "--fixed"))
-    if design is not None:
-        raw.setdefault("design", {})["sampler"] = design
-    if design_size is not None:
-        raw.setdefault("design", {})["size"] = design_size
-    if design_seed is not None:
-        raw.setdefault("design", {})["seed"] = design_seed
-    if surrogate:
-        raw["surrogate"] = [{"name": s} for s in surrogate]
-    mc_tbl = raw.setdefault("monte_carlo", {})
-    for key, value in (
-        ("size", mc),
-        ("seed", mc_seed),
-        ("sampler", mc_sampler),
-        ("reference", reference),
-    ):
-        if value is not None:
-            mc_tbl[key] = value
-    if level:
-        raw.setdefault("outputs", {})["levels"] = list(level)
-    if output:
-        raw.setdefault("outputs", {})["names"] = list(output)
-    for item in override or []:
-        apply_override(raw, item)
-    return parse_study(raw)
-
-
 def _fmt(value: Any, spec: str = ".6g") -> str:
     return "nan" if value is None else format(value, spec)
 
 
+SUMMARY_LEGEND = (
+    "P>L: P(output > L), a failed run counted as exceeding; P(fail): failed runs; "
+    "KS: Kolmogorov-Smirnov distance to the full model; runs: full-model runs; "
+    "s: compute seconds; cost: full Monte Carlo / method (runs, time)"
+)
+
+
 def _summary(results: dict[str, Any]) -> list[str]:
-    lines = []
+    """The results table: one block per case and output, one line per method."""
+    timings = results.get("timings") or {}
+    case_timings = {c.get("index"): c for c in timings.get("cases", [])}
+    name = (results.get("study") or {}).get("study", {}).get("name", "study")
+    lines = [SUMMARY_LEGEND]
     for case in results["cases"]:
-        swept = ", ".join(f"{k}={v:g}" for k, v in case["swept"].items()) or "case"
+        header = case.get("label") or ", ".join(f"{k}={v:g}" for k, v in case["swept"].items())
+        header = header or f"{name} (nothing swept)"
+        method_timings = case_timings.get(case.get("index"), {}).get("methods", {})
         for out in case.get("outputs", results["outputs"]):
-            lines.append(f"{swept}  [{out}]")
+            lines.append(f"{header}  [{out}]")
             for method, entry in case["methods"].items():
                 st = entry.get("stats", {}).get(out)
                 if not st:
                     lines.append(f"  {method:<22} not fitted")
                     continue
                 exc = " ".join(f"P>{k}={_fmt(v, '.4f')}" for k, v in st["exceedance"].items())
+                fail = (
+                    f" P(fail)={_fmt(st['failure_probability'], '.4f')}"
+                    if st.get("n_failed")
+                    else ""
+                )
                 ks = f" KS={_fmt(st['ks_distance'], '.4f')}" if "ks_distance" in st else ""
+                mt = method_timings.get(method, {})
+                seconds = mt.get("seconds", entry.get("seconds"))
+                cost = ""
+                if "cost_ratio" in entry:
+                    t_ratio = (mt.get("cost_ratio") or {}).get("compute_time")
+                    cost = f" cost=x{_fmt(entry['cost_ratio']['model_runs'], '.4g')} runs"
+                    if t_ratio is not None:
+                        cost += f", x{_fmt(t_ratio, '.3g')} time"
                 lines.append(
-                    f"  {method:<22} mean={_fmt(st['mean'])} std={_fmt(st['std'])} {exc}{ks} "
-                    f"runs={entry['n_model_evaluations']} {_fmt(entry.get('seconds'), '.3g')}s"
+                    f"  {method:<22} mean={_fmt(st['mean'])} std={_fmt(st['std'])} "
+                    f"{exc}{fail}{ks} runs={entry['n_model_evaluations']} "
+                    f"{_fmt(seconds, '.3g')}s{cost}"
                 )
     return lines
 
@@ -250,14 +212,16 @@ def run(
 ) -> None:
     """Run a study: training design, surrogates, Monte Carlo, statistics, figures."""
     from uqcore.executors import make_executor
-    from uqcore.study.runner import run_study
+    from uqcore.study.compose import compose_study
+    from uqcore.study.plan import build_plan
+    from uqcore.study.runner import run_plan
 
     cfg = compose_study(
         study,
         model=model,
-        option=option,
+        options=_assignments(option, "--option"),
         random=random,
-        fixed=fixed,
+        fixed=_numbers(fixed, "--fixed"),
         design=design,
         design_size=design_size,
         design_seed=design_seed,
@@ -278,22 +242,17 @@ def run(
         figures=figures,
     )
     out_dir = out if out is not None else Path("results") / cfg.name
-    from uqcore.study.runner import build_model, check_out_dir, validate_study
-
-    model_obj, _ = build_model(cfg)  # fail fast, before any cluster starts
-    validate_study(cfg, model_obj)
-    check_out_dir(out_dir, resume)
+    plan = build_plan(cfg, out_dir, resume)  # the one validation pass, before any cluster
     ex = make_executor(cfg.run.executor, cfg.run.workers, cfg.run.scheduler)
     try:
         source = study.read_text() if study is not None else None
-        results = run_study(
-            cfg, out_dir, resume=resume, quiet=quiet, executor=ex, source_text=source
-        )
+        results = run_plan(plan, quiet=quiet, executor=ex, source_text=source)
     finally:
         ex.close()
     for case in results["cases"]:
+        where = f"{case['label']}: " if case.get("label") else ""
         for w in case["warnings"]:
-            typer.echo(f"warning: case {case['index']}: {w}", err=True)
+            typer.echo(f"warning: {where}{w}", err=True)
     for line in _summary(results):
         typer.echo(line)
     typer.echo(f"results in {out_dir}")

@@ -108,7 +108,7 @@ def test_kill_9_then_resume_recomputes_nothing_and_matches(tmp_path, monkeypatch
     b = json.loads((clean / "results.json").read_text())
     assert a["study_hash"] == parse_study_hash(study_file)
     assert strip_timings(a) == strip_timings(b)
-    for name in ("samples_case0.csv", "samples_case1.csv", "training_case1.csv"):
+    for name in ("samples_velocity=1.csv", "samples_velocity=1.2.csv", "training_velocity=1.2.csv"):
         assert (killed / name).read_text() == (clean / name).read_text()
 
 

@@ -166,15 +166,18 @@ def test_executors_and_batch_sizes_give_bit_identical_results(tmp_path):
         if name != "dask":
             executor.close()
         runs[name] = json.loads((tmp_path / name / "results.json").read_text())
-        assert res["run"]["executor"] == name.split("-")[0]
-        assert res["run"]["batch_size"] == batch
+        timings = json.loads((tmp_path / name / "timings.json").read_text())
+        assert res["timings"] == timings
+        assert timings["run"]["executor"] == name.split("-")[0]
+        assert timings["run"]["batch_size"] == batch
     address = dask_local[0]._cluster.scheduler_address
     dask_local[0].close()
-    assert runs["dask-joined"]["run"]["scheduler"] == address
+    joined_timings = json.loads((tmp_path / "dask-joined" / "timings.json").read_text())
+    assert joined_timings["run"]["scheduler"] == address
     assert strip_timings(runs["dask-joined"]) == strip_timings(runs["serial"])
     assert strip_timings(runs["process"]) == strip_timings(runs["serial"])
     assert strip_timings(runs["dask"]) == strip_timings(runs["serial"])
-    csv = {n: (tmp_path / n / "samples_case1.csv").read_text() for n in runs}
+    csv = {n: (tmp_path / n / "samples_velocity=1.2.csv").read_text() for n in runs}
     assert csv["process"] == csv["serial"] == csv["dask"]
 
 

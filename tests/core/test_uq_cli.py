@@ -81,7 +81,7 @@ def test_run_composed_on_the_command_line_then_report(capsys, tmp_path):
     res = json.loads((out_dir / "results.json").read_text())
     assert [c["fixed"]["velocity"] for c in res["cases"]] == [1.0, 1.2]
     assert set(res["cases"][0]["methods"]) == {"core-poly", "full"}
-    assert (out_dir / "study.toml").exists() and (out_dir / "samples_case1.csv").exists()
+    assert (out_dir / "study.toml").exists() and (out_dir / "samples_velocity=1.2.csv").exists()
     assert not list(out_dir.glob("*.png"))
     rc, out, _ = uq(capsys, "report", out_dir)
     assert rc == 0
@@ -163,11 +163,10 @@ def test_occupied_out_dir_and_foreign_or_damaged_store(capsys, tmp_path):
     assert "damaged" in one_line_error(capsys, "run", *STEP, "--out", good, "--resume")
 
 
-def test_a_study_whose_runs_all_fail_still_reports(capsys, tmp_path):
+def test_a_study_whose_runs_all_fail_is_one_line_but_keeps_its_results(capsys, tmp_path):
     rc, out, err = uq(capsys, "run", *STEP, "--option", "fail_above=0.0", "--out", tmp_path / "f")
-    assert rc == 0, err
-    assert "not fitted" in out and "mean=nan" in out
-    assert "200 of 200 Monte Carlo evaluations failed" in err
+    assert rc == 2
+    assert err.count("\n") == 1 and err.startswith("error: study: every full-model run failed")
     res = json.loads((tmp_path / "f" / "results.json").read_text())
     full = res["cases"][0]["methods"]["full"]
     assert full["n_failed"] == 200 and full["stats"]["y"]["n"] == 0

@@ -68,8 +68,8 @@ def test_dask_local_cluster_matches_serial_bit_for_bit(tmp_path):
             executor.close()
         runs[name] = json.loads((tmp_path / name / "results.json").read_text())
     assert _strip(runs["dask"]) == _strip(runs["serial"])
-    for case in (0, 1):
-        csv = [(tmp_path / n / f"samples_case{case}.csv").read_text() for n in runs]
+    for label in ("velocity=25", "velocity=31"):
+        csv = [(tmp_path / n / f"samples_{label}.csv").read_text() for n in runs]
         assert csv[0] == csv[1]
     full = runs["serial"]["cases"][1]["methods"]["full"]
     assert full["n_model_evaluations"] == 24

@@ -1,6 +1,13 @@
-"""Writing and reading a study's results: ``results.json`` and the samples as CSV.
+"""Writing and reading a study's results: ``results.json``, ``timings.json`` and CSV.
 
-``results.json`` is strict JSON: NaN and infinities are written as ``null``. Floats are
+``results.json`` holds the deterministic content of a run only: the same study gives the
+same bytes whatever the executor, batch size or machine, and a resumed run the same bytes
+as an uninterrupted one. Everything that depends on the clock or on how the work was
+distributed (seconds, the compute-time cost ratio, the executor) is in ``timings.json``
+beside it. The typed dictionaries below are the schema of both files, read by the
+plotting, the report and the command line.
+
+Both files are strict JSON: NaN and infinities are written as ``null``. Floats are
 written with Python's shortest round-trip representation, so numbers read back are
 bit-identical to the numbers computed. The CSV files do the same (empty cell: no value).
 """
@@ -13,7 +20,7 @@ import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,6 +28,142 @@ from numpy.typing import ArrayLike, NDArray
 from uqcore.errors import UQInputError
 
 RESULTS_NAME = "results.json"
+TIMINGS_NAME = "timings.json"
+
+
+# -- the schema of results.json ------------------------------------------------------------
+class FailureSummary(TypedDict, total=False):
+    """Failed full-model runs of a stage: counted by kind, with each sample's reason."""
+
+    n_failed: int
+    failure_reasons: dict[str, int]  # kind ("diverged", "non-finite y") -> count
+    failure_times: dict[str, list[float]]  # kind -> sorted times named in the reasons
+    failed_samples: dict[str, str]  # row -> full reason
+
+
+class OutputStatistics(TypedDict, total=False):
+    """Statistics of one method's sample of one output (see :mod:`uqcore.study.stats`)."""
+
+    n: int  # finite outcomes
+    mean: float
+    std: float
+    min: float
+    max: float
+    quantiles: dict[str, float]
+    n_failed: int  # failed outcomes (counted as exceeding every level)
+    failure_probability: float
+    failure_ci: list[float]
+    exceedance: dict[str, float]
+    exceedance_count: dict[str, int]
+    exceedance_ci: dict[str, list[float]]
+    exceedance_ci_method: str
+    histogram: dict[str, list[float]]
+    n_excluded: int  # the same as n_failed (kept for older readers)
+    ks_distance: float  # to the full model, on the points where it gave a result
+    ks_points: int
+
+
+class TrainingSummary(FailureSummary, total=False):
+    """A training design run on the full model."""
+
+    n: int
+    n_unique: int
+    inputs: dict[str, list[float]]
+    outputs: dict[str, list[float]]
+
+
+class CostRatio(TypedDict):
+    """Full Monte Carlo / method: the deterministic part (model runs)."""
+
+    model_runs: float
+
+
+class MethodEntry(FailureSummary, total=False):
+    """One method of a case: a surrogate (``kind = "surrogate"``) or the full model's
+    Monte Carlo (``kind = "model"``, label ``full``)."""
+
+    kind: str
+    surrogate: str
+    params: dict[str, Any]
+    n_model_evaluations: int
+    n_training_points: int
+    warnings: list[str]
+    cross_validation: dict[str, dict[str, Any]]
+    curves: dict[str, dict[str, dict[str, list[float]]]]
+    fitted: dict[str, dict[str, Any]]
+    regime_statistics: dict[str, Any]
+    training: TrainingSummary  # a surrogate's own design
+    training_file: str
+    stats: dict[str, OutputStatistics]
+    cost_ratio: CostRatio
+
+
+class Deterministic(TypedDict):
+    """The model at the mean of the random inputs."""
+
+    inputs: dict[str, float]
+    outputs: dict[str, float]
+    failure: str | None
+
+
+class CaseResult(TypedDict, total=False):
+    """One case: a combination of the swept values, labelled e.g. ``velocity=23``."""
+
+    index: int
+    label: str  # naming.case_label of the swept values; "" when nothing is swept
+    fixed: dict[str, float]
+    swept: dict[str, float]
+    outputs: list[str]
+    notes: list[str]
+    warnings: list[str]
+    deterministic: Deterministic
+    training: TrainingSummary
+    methods: dict[str, MethodEntry]
+    samples_file: str
+    training_file: str
+
+
+class Results(TypedDict, total=False):
+    """The whole of ``results.json``."""
+
+    uqcore_version: str
+    study: dict[str, Any]
+    study_hash: str
+    model: dict[str, Any]
+    random: list[dict[str, Any]]
+    outputs: list[str]
+    exceedance_ci_method: str
+    failure_rule: str
+    cases: list[CaseResult]
+    timings_file: str
+
+
+# -- the schema of timings.json ------------------------------------------------------------
+class MethodTimings(TypedDict, total=False):
+    """A method's compute time and its parts, and the compute-time cost ratio."""
+
+    seconds: float  # training runs + fits + predictions (the full model: its runs)
+    timings: dict[str, float]
+    cost_ratio: dict[str, float]  # {"compute_time": full seconds / method seconds}
+
+
+class CaseTimings(TypedDict, total=False):
+    """The timings of one case."""
+
+    index: int
+    label: str
+    training: dict[str, float]  # design key -> compute seconds of its runs
+    methods: dict[str, MethodTimings]
+
+
+class Timings(TypedDict, total=False):
+    """The whole of ``timings.json``: everything that depends on the clock or on how the
+    work was distributed."""
+
+    run: dict[str, Any]  # executor, workers, scheduler, batch size
+    prefetch: dict[str, float]
+    cases: list[CaseTimings]
+    wall: float
 
 
 def to_jsonable(value: Any) -> Any:
@@ -48,15 +191,34 @@ def write_json(path: str | Path, data: Any) -> None:
     os.replace(tmp, path)
 
 
-def write_results(out_dir: str | Path, results: Mapping[str, Any]) -> Path:
-    """Write ``results.json`` into ``out_dir``; returns its path."""
+def write_results(
+    out_dir: str | Path, results: Mapping[str, Any], timings: Mapping[str, Any] | None = None
+) -> Path:
+    """Write ``results.json`` (and ``timings.json`` when given) into ``out_dir``; returns
+    the path of ``results.json``. Timings are written last."""
     path = Path(out_dir) / RESULTS_NAME
     write_json(path, results)
+    if timings is not None:
+        write_json(Path(out_dir) / TIMINGS_NAME, timings)
     return path
 
 
+def read_timings(path: str | Path) -> dict[str, Any] | None:
+    """Read ``timings.json`` beside ``results.json`` (a run directory or either file);
+    None when there is none (a run written before timings had their own file)."""
+    path = Path(path)
+    if not path.is_dir():
+        path = path.parent
+    try:
+        data = json.loads((path / TIMINGS_NAME).read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
 def read_results(path: str | Path) -> dict[str, Any]:
-    """Read ``results.json`` (a directory holding it, or the file itself)."""
+    """Read ``results.json`` (a directory holding it, or the file itself); the content of
+    ``timings.json`` beside it, if any, is added under ``"timings"``."""
     path = Path(path)
     if path.is_dir():
         path = path / RESULTS_NAME
@@ -70,6 +232,9 @@ def read_results(path: str | Path) -> dict[str, Any]:
         raise UQInputError("DIR", f"{path} is not valid JSON ({exc})", "rerun the study") from None
     if not isinstance(data, dict) or "cases" not in data:
         raise UQInputError("DIR", f"{path} has no 'cases'", "give the output of `uq run`")
+    timings = read_timings(path)
+    if timings is not None:
+        data["timings"] = timings
     return data
 
 

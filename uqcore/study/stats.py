@@ -9,6 +9,12 @@ close to nominal coverage for probabilities near 0 or 1 where the Wald interval 
 the exact Clopper-Pearson interval (Clopper & Pearson 1934, Biometrika 26:404) is offered
 too. The Kolmogorov-Smirnov distance is the two-sample statistic
 ``sup_y |F_a(y) - F_b(y)|`` of the empirical CDFs.
+
+Failed realizations (a diverged time march, a non-finite prediction) are their own
+category: :func:`summarize` takes their number, reports ``P(failure)`` with its Wilson
+interval, and counts a failure as exceeding every level, so ``P(Y > level)`` is
+``(exceeding + failed) / (finite + failed)``: a run that diverged did exceed any
+amplitude. Moments, quantiles and histograms are those of the finite outcomes.
 """
 
 from __future__ import annotations
@@ -73,13 +79,15 @@ def clopper_pearson_interval(
 
 
 def exceedance(
-    sample: ArrayLike, levels: Sequence[float], confidence: float = 0.95
+    sample: ArrayLike, levels: Sequence[float], confidence: float = 0.95, n_failed: int = 0
 ) -> dict[str, Any]:
-    """``P(Y > level)`` for each level, with counts and the Wilson interval."""
+    """``P(Y > level)`` for each level, with counts and the Wilson interval; each of
+    ``n_failed`` failed realizations counts as exceeding every level."""
     x = _finite(sample)
     lv = np.asarray(levels, dtype=float)
     counts = (x[:, None] > lv[None, :]).sum(axis=0) if lv.size else np.zeros(0)
-    n = x.size
+    counts = counts + int(n_failed)
+    n = x.size + int(n_failed)
     lo, hi = wilson_interval(counts, n, confidence)
     with np.errstate(invalid="ignore", divide="ignore"):
         p = counts / n if n else np.full(lv.size, np.nan)
@@ -130,15 +138,29 @@ def histogram(sample: ArrayLike, edges: ArrayLike) -> dict[str, list[float]]:
     }
 
 
+def failure_probability(n_failed: int, n_total: int, confidence: float = 0.95) -> dict[str, Any]:
+    """``P(failure) = n_failed / n_total`` with its Wilson interval."""
+    lo, hi = wilson_interval(n_failed, n_total, confidence)
+    p = n_failed / n_total if n_total else float("nan")
+    return {
+        "n_failed": int(n_failed),
+        "failure_probability": float(p),
+        "failure_ci": [float(lo), float(hi)],
+    }
+
+
 def summarize(
     sample: ArrayLike,
     levels: Sequence[float] = (),
     quantiles: Sequence[float] = DEFAULT_QUANTILES,
     edges: ArrayLike | None = None,
     confidence: float = 0.95,
+    n_failed: int = 0,
 ) -> dict[str, Any]:
     """Mean, sample std (ddof=1), extremes, quantiles (linear interpolation, Hyndman & Fan
-    type 7), histogram and exceedance probabilities of one finite sample."""
+    type 7), histogram of one finite sample; ``P(failure)`` and exceedance probabilities
+    with ``n_failed`` further realizations that failed (counted as exceeding every level).
+    """
     x = _finite(sample)
     n = x.size
     out: dict[str, Any] = {"n": int(n)}
@@ -153,7 +175,8 @@ def summarize(
         out["max"] = float(x.max())
         qv = np.quantile(x, np.asarray(quantiles, dtype=float)) if len(quantiles) else []
         out["quantiles"] = {level_key(q): float(v) for q, v in zip(quantiles, qv)}
-    out.update(exceedance(x, levels, confidence))
+    out.update(failure_probability(n_failed, n + n_failed, confidence))
+    out.update(exceedance(x, levels, confidence, n_failed))
     out["exceedance_ci_method"] = f"{CI_METHOD} {confidence:.0%}"
     if edges is not None:
         out["histogram"] = histogram(x, edges)
