@@ -9,8 +9,9 @@ from pathlib import Path
 import pytest
 
 from uqcore.executors import DaskExecutor, SerialExecutor
+from uqcore.study import build_plan
 from uqcore.study.config import load_study
-from uqcore.study.runner import build_model, run_study, validate_study
+from uqcore.study.runner import run_study
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 TIMING_KEYS = {"seconds", "timings", "run", "wall"}
@@ -39,9 +40,8 @@ def _strip(value):
 )
 def test_example_studies_validate(name):
     study = load_study(EXAMPLES / name)
-    model, _ = build_model(study)
-    checked = validate_study(study, model)
-    assert checked["outputs"] == ["rms_tip"]
+    plan = build_plan(study, None)
+    assert plan.outputs == ("rms_tip",)
     assert [c["velocity"] for c in study.cases()] == [23.0, 25.0, 27.0, 29.0, 31.0]
     assert study.monte_carlo.size == 5000 and study.monte_carlo.reference
 
@@ -50,11 +50,10 @@ def test_paper_budgets():
     one = load_study(EXAMPLES / "attar_dowell_1d.toml")
     two = load_study(EXAMPLES / "attar_dowell_2d.toml")
     for study, n in ((one, 8), (two, 15)):
-        model, _ = build_model(study)
-        designs = validate_study(study, model)["designs"]
-        assert len(designs["design"]) == n  # the paper's "inspection" budget
-        lhs = [k for k in designs if "lhs" in k]
-        assert lhs and all(len(designs[k]) == n for k in lhs)
+        designs = build_plan(study, None).designs
+        assert len(designs[0].x) == n and designs[0].owner is None  # the "inspection" budget
+        lhs = [d for d in designs if d.owner and "lhs" in d.owner]
+        assert lhs and all(len(d.x) == n for d in lhs)
 
 
 def test_dask_local_cluster_matches_serial_bit_for_bit(tmp_path):

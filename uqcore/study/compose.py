@@ -70,14 +70,15 @@ def compose_study(
     if surrogate:
         raw["surrogate"] = [{"name": s} for s in surrogate]
     mc_tbl = raw.setdefault("monte_carlo", {})
-    for key, value in (
+    setting: Any
+    for key, setting in (
         ("size", mc),
         ("seed", mc_seed),
         ("sampler", mc_sampler),
         ("reference", reference),
     ):
-        if value is not None:
-            mc_tbl[key] = value
+        if setting is not None:
+            mc_tbl[key] = setting
     if level:
         raw.setdefault("outputs", {})["levels"] = list(level)
     if output:

@@ -68,8 +68,8 @@ class TrainingSummary(FailureSummary, total=False):
 
     n: int
     n_unique: int
-    inputs: dict[str, list[float]]
-    outputs: dict[str, list[float]]
+    inputs: dict[str, ArrayLike]  # lists of floats in the file
+    outputs: dict[str, ArrayLike]
 
 
 class CostRatio(TypedDict):
@@ -89,7 +89,7 @@ class MethodEntry(FailureSummary, total=False):
     n_training_points: int
     warnings: list[str]
     cross_validation: dict[str, dict[str, Any]]
-    curves: dict[str, dict[str, dict[str, list[float]]]]
+    curves: dict[str, dict[str, dict[str, Any]]]  # output -> input -> {"x", "y"}
     fitted: dict[str, dict[str, Any]]
     regime_statistics: dict[str, Any]
     training: TrainingSummary  # a surrogate's own design
@@ -214,6 +214,15 @@ def read_timings(path: str | Path) -> dict[str, Any] | None:
     except (FileNotFoundError, json.JSONDecodeError):
         return None
     return data if isinstance(data, dict) else None
+
+
+def method_timings(results: Mapping[str, Any], case_index: int, method: str) -> MethodTimings:
+    """The timings of ``method`` in case ``case_index`` of results read by
+    :func:`read_results` (empty when the run has no ``timings.json``)."""
+    for case in (results.get("timings") or {}).get("cases", []):
+        if case.get("index") == case_index:
+            return case.get("methods", {}).get(method, {})
+    return {}
 
 
 def read_results(path: str | Path) -> dict[str, Any]:

@@ -41,6 +41,7 @@ from uqcore.study.config import StudyConfig
 from uqcore.study.evaluation import Evaluation, Evaluator
 from uqcore.study.methods import FULL, MethodRun, case_statistics, failure_summary, run_full
 from uqcore.study.methods import run_surrogate as _run_surrogate_method
+from uqcore.study.naming import path_under
 from uqcore.study.plan import (
     SHARED_DESIGN,
     Case,
@@ -151,11 +152,14 @@ def run_plan(
                 prefetch_seconds = {"model": pre.compute_seconds, "wall": pre.wall_seconds}
             for case in plan.cases:
                 result, timing, samples, stages = _run_case(evaluator, case)
+                files = _write_files(plan, case, result, samples)
+                for label, name in files.pop("methods").items():
+                    result["methods"][label]["training_file"] = name
+                result.update(files)  # type: ignore[typeddict-item]
                 for st in stages:
                     n_rows += st.n
                     for kind, k in failure_summary(st.failures)["failure_reasons"].items():
                         failed[kind] = failed.get(kind, 0) + k
-                _write_files(plan, case, result, samples)
                 cases.append(result)
                 case_timings.append(timing)
     finally:
@@ -287,8 +291,8 @@ def _run_case(
     }
     full_run = runs.get(FULL)
     for label, run in runs.items():
-        entry = dict(run.entry)
-        entry["stats"] = statistics[label]
+        entry = run.entry.copy()
+        entry["stats"] = statistics[label]  # type: ignore[typeddict-item]
         method_timing: MethodTimings = {"seconds": run.seconds, "timings": dict(run.timings)}
         if full_run is not None and label != FULL:
             full_runs = full_run.entry["n_model_evaluations"]
@@ -296,7 +300,7 @@ def _run_case(
             method_timing["cost_ratio"] = {
                 "compute_time": full_run.seconds / run.seconds if run.seconds > 0 else np.nan
             }
-        result["methods"][label] = entry  # type: ignore[assignment]
+        result["methods"][label] = entry
         timing["methods"][label] = method_timing
     return result, timing, samples, stages
 
@@ -306,25 +310,27 @@ def _write_files(
     case: Case,
     result: CaseResult,
     samples: Mapping[str, Mapping[str, NDArray[np.float64]]],
-) -> None:
-    """The case's Monte Carlo samples and training designs as CSV; records the names."""
-    from uqcore.study.naming import path_under
-
+) -> dict[str, Any]:
+    """Write the case's Monte Carlo samples and training designs as CSV; returns the file
+    names: ``samples_file``, ``training_file`` (shared design) and ``methods`` (label ->
+    the file of a surrogate's own design)."""
     out = Path(plan.out_dir or ".")
     cols: dict[str, Any] = {p.name: plan.x_mc[:, j] for j, p in enumerate(plan.study.random)}
     for method, s in samples.items():
         for o in result["outputs"]:
             if o in s:
                 cols[f"{method}:{o}"] = s[o]
-    result["samples_file"] = write_csv(path_under(out, case.file_name("samples")), cols).name
+    names: dict[str, Any] = {"methods": {}}
+    names["samples_file"] = write_csv(path_under(out, case.file_name("samples")), cols).name
     if "training" in result:
         tr = result["training"]
         tcols = {**tr["inputs"], **tr["outputs"]}
-        name = case.file_name("training")
-        result["training_file"] = write_csv(path_under(out, name), tcols).name
+        path = path_under(out, case.file_name("training"))
+        names["training_file"] = write_csv(path, tcols).name
     for label, entry in result["methods"].items():
         if "training" in entry:
             tr = entry["training"]
             tcols = {**tr["inputs"], **tr["outputs"]}
-            name = case.file_name("training", label)
-            entry["training_file"] = write_csv(path_under(out, name), tcols).name
+            path = path_under(out, case.file_name("training", label))
+            names["methods"][label] = write_csv(path, tcols).name
+    return names
