@@ -126,8 +126,9 @@ def _fmt(value: Any, spec: str = ".6g") -> str:
 
 SUMMARY_LEGEND = (
     "P>L: P(output > L), a failed run counted as exceeding; P(fail): failed runs; "
-    "KS: Kolmogorov-Smirnov distance to the full model; runs: full-model runs; "
-    "s: compute seconds; cost: full Monte Carlo / method (runs, time)"
+    "KS: Kolmogorov-Smirnov distance to the full model",
+    "runs: full-model runs; s: compute seconds; cost: full Monte Carlo / method, in runs "
+    "and in compute time",
 )
 
 
@@ -136,7 +137,7 @@ def _summary(results: dict[str, Any]) -> list[str]:
     timings = results.get("timings") or {}
     case_timings = {c.get("index"): c for c in timings.get("cases", [])}
     name = (results.get("study") or {}).get("study", {}).get("name", "study")
-    lines = [SUMMARY_LEGEND]
+    lines = []
     for case in results["cases"]:
         header = case.get("label") or ", ".join(f"{k}={v:g}" for k, v in case["swept"].items())
         header = header or f"{name} (nothing swept)"
@@ -168,7 +169,7 @@ def _summary(results: dict[str, Any]) -> list[str]:
                     f"{exc}{fail}{ks} runs={entry['n_model_evaluations']} "
                     f"{_fmt(seconds, '.3g')}s{cost}"
                 )
-    return lines
+    return [*lines, *SUMMARY_LEGEND]
 
 
 @app.command()

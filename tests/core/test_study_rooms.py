@@ -125,7 +125,7 @@ def test_cases_are_labelled_by_their_swept_values_in_files_and_results(tmp_path)
     for name in (case["samples_file"], case["training_file"], "training_velocity=1_own.csv"):
         assert (tmp_path / "out" / name).exists()
     assert not list((tmp_path / "out").glob("*case*"))
-    assert _summary(res)[1] == "velocity=1  [y]"
+    assert _summary(res)[0] == "velocity=1  [y]"
 
 
 def test_a_study_with_nothing_swept_has_one_unlabelled_case(tmp_path):
@@ -133,7 +133,7 @@ def test_a_study_with_nothing_swept_has_one_unlabelled_case(tmp_path):
     res = run_study(parse_study(raw), tmp_path / "out")
     assert [c["label"] for c in res["cases"]] == [""]
     assert res["cases"][0]["samples_file"] == "samples.csv"
-    assert _summary(res)[1] == "flat (nothing swept)  [y]"
+    assert _summary(res)[0] == "flat (nothing swept)  [y]"
 
 
 def test_the_plan_is_built_once_and_frozen(tmp_path, monkeypatch, capsys):
