@@ -75,7 +75,6 @@ __all__ = [
     "make_surrogate",
     "run_plan",
     "run_study",
-    "validate_study",
 ]
 
 FAILURE_RULE = "a failed realization counts as exceeding every level"
@@ -84,18 +83,6 @@ FAILURE_RULE = "a failed realization counts as exceeding every level"
 class StudyFailedError(UQInputError):
     """Every full-model run of the study failed: there is nothing to compute statistics
     of. Printed as one line by the CLI (exit code 2); results.json is written first."""
-
-
-def validate_study(study: StudyConfig, model: Any = None) -> dict[str, Any]:
-    """Check ``study`` and draw its designs (the plan, as the dict older callers read:
-    ``outputs``, ``designs``, ``design_of``, ``x_mc``). Prefer :func:`build_plan`."""
-    plan = build_plan(study, None)
-    return {
-        "outputs": list(plan.outputs),
-        "designs": {d.key: d.x for d in plan.designs},
-        "design_of": {s.label: s.design for s in plan.surrogates},
-        "x_mc": plan.x_mc,
-    }
 
 
 # -- the whole study -----------------------------------------------------------------------
