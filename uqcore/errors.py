@@ -36,5 +36,5 @@ class UnknownPluginError(UQInputError):
     """A plugin name that no installed package registers."""
 
 
-class ModelEvaluationError(UQError):
-    """A model produced no usable output for some samples (NaN, divergence, ...)."""
+class PluginError(UQError, TypeError):
+    """A plugin registers something uqcore cannot use (a class of the wrong kind)."""
