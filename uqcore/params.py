@@ -8,7 +8,6 @@ latter is exactly ``mean + std * z`` for a Normal parameter, as in the paper's e
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -189,10 +188,3 @@ def parse_parameter(name: str, spec: str | dict[str, Any]) -> RandomParameter:
             raise UQInputError(f"random.{name}.{key}", f"must be a number, got {value!r}")
         params[key] = float(value)
     return RandomParameter(name, kind, params)
-
-
-def to_array(
-    params: Sequence[RandomParameter], columns: dict[str, ArrayLike]
-) -> NDArray[np.float64]:
-    """Stack per-parameter columns into an (n, d) array in the order of ``params``."""
-    return np.column_stack([np.asarray(columns[p.name], dtype=float) for p in params])

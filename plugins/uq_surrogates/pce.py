@@ -363,7 +363,7 @@ class PolynomialChaos(Surrogate):
         model = clone(self).fit(X, y)
         X = check_predict_data(model, X)
         A = basis_matrix(model._standardize(X), model.indices_, model.alpha_, model.beta_)
-        return ols_cross_validation(self, A, np.asarray(y, dtype=float))
+        return ols_cross_validation(A, np.asarray(y, dtype=float))
 
     def predict(self, X: ArrayLike) -> NDArray[np.float64]:
         """Evaluate the expansion at ``X`` (n, d), in blocks of rows."""

@@ -78,9 +78,7 @@ def loo_residuals(A: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.
         return r / (1.0 - np.minimum(h, 1.0))
 
 
-def ols_cross_validation(
-    estimator: Surrogate, A: NDArray[np.float64], y: NDArray[np.float64]
-) -> dict[str, float]:
+def ols_cross_validation(A: NDArray[np.float64], y: NDArray[np.float64]) -> dict[str, float]:
     """Leave-one-out rmse of an OLS surrogate from its design matrix (closed form)."""
     e = loo_residuals(A, y)
     return {"scheme": "loo", "rmse": float(np.sqrt(np.mean(e**2))), "n_folds": len(y)}
@@ -146,7 +144,7 @@ class QuadraticResponseSurface(Surrogate):
         model = QuadraticResponseSurface(degree=self.degree).fit(X, y)
         X = np.asarray(X, dtype=float)
         A = polynomial_features((X - model.center_) / model.scale_, model.powers_)
-        return ols_cross_validation(self, A, np.asarray(y, dtype=float))
+        return ols_cross_validation(A, np.asarray(y, dtype=float))
 
     def predict(self, X: ArrayLike) -> NDArray[np.float64]:
         """Evaluate the polynomial at ``X`` (n, d), vectorized over the rows."""

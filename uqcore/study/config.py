@@ -144,9 +144,6 @@ class StudyConfig:
         combos = itertools.product(*(self.sweep[n] for n in names)) if names else [()]
         return [{**self.fixed, **dict(zip(names, combo))} for combo in combos]
 
-    def random_names(self) -> list[str]:
-        return [p.name for p in self.random]
-
     # -- serialization -------------------------------------------------------------------
     def to_dict(self, include_run: bool = False) -> dict[str, Any]:
         """The study as a plain dict in study-file form (parses back to an equal study)."""
