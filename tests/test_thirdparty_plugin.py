@@ -73,6 +73,13 @@ def test_plugin_components_work_through_the_library(installed):
     np.testing.assert_array_equal(x, uqcore.load_sampler("halton").sample(params, 100, seed=1))
 
 
+def test_plugin_components_pass_the_conformance_checks(installed):
+    from uqcore.testing import check_model, check_sampler
+
+    check_model(uqcore.load_model("borehole"))
+    check_sampler(uqcore.load_sampler("halton"))
+
+
 def test_uq_plugins_command_lists_it(installed):
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(installed), env.get("PYTHONPATH", "")]).rstrip(

@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.stats import qmc
 
+from uqcore.errors import UQInputError
 from uqcore.params import RandomParameter
 from uqcore.sampler import Sampler
 
@@ -25,7 +26,11 @@ class Halton(Sampler):
     ) -> NDArray[np.float64]:
         """Draw ``n`` points, physical units, shape (n, len(parameters))."""
         n = self.check_size(n)
-        rng = np.random.Generator(np.random.PCG64(seed))
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise UQInputError("seed", f"must be a non-negative integer, got {seed!r}", "e.g. 0")
+        if not parameters:
+            raise UQInputError("random", "no random parameters given", "declare at least one")
+        rng = np.random.Generator(np.random.PCG64(int(seed)))
         try:
             engine = qmc.Halton(len(parameters), scramble=True, rng=rng)
         except TypeError:  # scipy < 1.15
