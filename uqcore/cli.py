@@ -168,14 +168,14 @@ def compose_study(
     if surrogate:
         raw["surrogate"] = [{"name": s} for s in surrogate]
     mc_tbl = raw.setdefault("monte_carlo", {})
-    for key, value in (
+    for key, setting in (
         ("size", mc),
         ("seed", mc_seed),
         ("sampler", mc_sampler),
         ("reference", reference),
     ):
-        if value is not None:
-            mc_tbl[key] = value
+        if setting is not None:
+            mc_tbl[key] = setting
     if level:
         raw.setdefault("outputs", {})["levels"] = list(level)
     if output:
@@ -342,7 +342,7 @@ def eval_(
             "check the inputs against `uq describe`",
         )
     names = m.output_names()
-    result = {
+    result: dict[str, Any] = {
         "model": model,
         "inputs": {k: _plain(v) for k, v in prepared.items()},
         "outputs": {k: _plain(outputs[k]) for k in names if k in outputs},

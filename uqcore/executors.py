@@ -21,13 +21,16 @@ import os
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from uqcore.errors import UQInputError
 from uqcore.model import Model
+
+if TYPE_CHECKING:
+    from concurrent.futures import ProcessPoolExecutor
 
 _MODELS: dict[tuple[str, str], Model] = {}
 
@@ -145,7 +148,7 @@ class ProcessExecutor(Executor):
 
     def __init__(self, workers: int | None = None) -> None:
         self.workers = workers or os.cpu_count() or 1
-        self._pool = None
+        self._pool: ProcessPoolExecutor | None = None
 
     def _get_pool(self):
         if self._pool is None:

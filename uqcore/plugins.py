@@ -225,7 +225,7 @@ def create(kind: Kind, name: str, params: dict[str, Any] | None = None) -> Any:
             bad = text.split("'")[1] if "'" in text else "?"
             import inspect
 
-            accepted = [p for p in inspect.signature(info.cls.__init__).parameters if p != "self"]
+            accepted = [p for p in inspect.signature(info.cls).parameters]
             close = difflib.get_close_matches(bad, accepted, n=1)
             fix = f"did you mean {close[0]!r}?" if close else f"accepted: {', '.join(accepted)}"
             raise UQInputError(f"{kind}.{name}.{bad}", "unknown option", fix) from None

@@ -45,7 +45,7 @@ class Surrogate(RegressorMixin, BaseEstimator):
     # -- diagnostics -------------------------------------------------------------------
     def cross_validation_error(
         self, X: ArrayLike, y: ArrayLike, folds: int | None = None
-    ) -> dict[str, float]:
+    ) -> dict[str, Any]:
         """Leave-one-out (``folds=None``) or k-fold root-mean-square prediction error.
 
         Each fold refits a clone; the fitted estimator itself is not changed.
@@ -103,7 +103,7 @@ class Surrogate(RegressorMixin, BaseEstimator):
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Surrogate:
         module, _, qualname = data["class"].partition(":")
-        target = importlib.import_module(module)
+        target: Any = importlib.import_module(module)
         for part in qualname.split("."):
             target = getattr(target, part)
         obj = target(**_decode(data["params"]))

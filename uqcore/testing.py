@@ -401,7 +401,10 @@ def check_sampler_bad_input(
     if sampler.fixed_size:
         return
     for n in (0, -3, 2.5):
-        _raises_input_error(lambda n=n: sampler.sample(params, n, seed=0), f"sample size {n!r}")
+        _raises_input_error(
+            functools.partial(sampler.sample, params, n, seed=0),  # type: ignore[arg-type]
+            f"sample size {n!r}",
+        )
     _raises_input_error(lambda: sampler.sample(params, 4, seed=-1), "seed -1")
 
 
@@ -559,7 +562,7 @@ def check_surrogate_bad_input(
     from sklearn.base import clone
 
     X, y = _training(surrogate, X, y)
-    needed = _instance(surrogate).n_coefficients(X.shape[1])
+    needed: int = _instance(surrogate).n_coefficients(X.shape[1])
     if needed > 1:
         few = clone(_instance(surrogate))
         _raises_input_error(

@@ -102,8 +102,9 @@ class Progress:
         """Start a bar; returns a function that advances it."""
         if self._bar is None:
             return lambda n: None
-        tid = self._bar.add_task(description, total=total)
-        return lambda n: self._bar.advance(tid, n)
+        bar = self._bar
+        tid = bar.add_task(description, total=total)
+        return lambda n: bar.advance(tid, n)
 
 
 @dataclass
@@ -362,7 +363,7 @@ def evaluate_inputs(
         name: np.array([known[k].outputs.get(name, np.nan) for k in keys], dtype=float)
         for name in ctx.model.output_names()
     }
-    failures = {row: known[k].failure for row, k in enumerate(keys) if known[k].failure}
+    failures = {row: f for row, k in enumerate(keys) if (f := known[k].failure)}
     returned: set[str] = set()
     for k in unique:
         returned.update(known[k].outputs)
