@@ -156,3 +156,8 @@ def test_given_inputs_replace_the_default_points():
         testing.check_model_output_shapes(Linear(), inputs={"x": [-1.0, 1.0]})
     with pytest.raises(UQInputError):
         Linear().evaluate({"x": [-1.0]})
+
+
+def test_a_class_is_checked_as_its_default_instance_and_named():
+    with pytest.raises(CheckFailure, match=r"^check_model_deterministic\(Noisy\): "):
+        testing.check_model_deterministic(Noisy)

@@ -69,7 +69,8 @@ def _check(func: Callable[..., None]) -> Callable[..., None]:
 
     @functools.wraps(func)
     def wrapper(obj: Any, *args: Any, **kwargs: Any) -> None:
-        label = f"{func.__name__}({type(obj).__name__})"
+        name = obj.__name__ if isinstance(obj, type) else type(obj).__name__
+        label = f"{func.__name__}({name})"
         try:
             func(obj, *args, **kwargs)
         except CheckFailure as exc:
