@@ -302,7 +302,7 @@ def eval_(
             "check the inputs against `uq describe`",
         )
     names = m.output_names()
-    result = {
+    result: dict[str, Any] = {
         "model": model,
         "inputs": {k: _plain(v) for k, v in prepared.items()},
         "outputs": {k: _plain(outputs[k]) for k in names if k in outputs},
