@@ -1,21 +1,33 @@
 """The evaluation store: every full-model evaluation of a study, kept in SQLite.
 
-Each evaluation is keyed by the model name, :meth:`uqcore.model.Model.cache_key` (class
-and options) and the exact input values (a SHA-256 of their float64 bytes, inputs sorted
-by name), and holds the outputs, the failure reason if the model reported one, and the
-compute seconds the sample cost. A batch is written in one committed transaction as soon
-as it completes, so a run killed at any moment leaves only whole batches behind; the
-journal is SQLite's write-ahead log (WAL) with ``synchronous=FULL``.
+Each evaluation is keyed by the model name, the version of the distribution (package)
+that registered the model, :meth:`uqcore.model.Model.cache_key` (class and options) and
+the exact input values (a SHA-256 of their float64 bytes, inputs sorted by name), and
+holds the outputs, the failure reason if the model reported one, the compute seconds the
+sample cost, and a checksum over all of these, verified whenever a row is read back. A
+batch is written in one committed transaction as soon as it completes, so a run killed at
+any moment leaves only whole batches behind; the journal is SQLite's write-ahead log (WAL)
+with ``synchronous=FULL``.
+
+One writer per run directory: the store holds an exclusive ``flock`` on
+``<directory>/uq.lock`` (which names the holder's process id) while it is open, so a
+second ``uq run --resume`` of the same directory is refused; the operating system drops
+the lock when its holder dies, ``kill -9`` included.
 
 The store also records the hash of the study that made it. Opening it for another study,
-or opening a file that is not a uqcore store, raises :class:`~uqcore.errors.UQInputError`:
-stored numbers are never reused silently.
+a file that is not a uqcore store, or one whose rows fail their checksums raises
+:class:`StoreError` (a :class:`~uqcore.errors.UQInputError`): stored numbers are never
+reused silently. A directory or file that cannot be written is reported as exactly that,
+and a file with no tables yet (a run killed while creating it) is a fresh store.
 """
 
 from __future__ import annotations
 
+import errno
 import hashlib
+import importlib.metadata
 import json
+import os
 import sqlite3
 import time
 from collections.abc import Iterable, Mapping, Sequence
@@ -28,7 +40,8 @@ from numpy.typing import NDArray
 from uqcore.errors import UQInputError
 
 STORE_NAME = "evaluations.sqlite"
-SCHEMA_VERSION = "1"
+LOCK_NAME = "uq.lock"
+SCHEMA_VERSION = "2"
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -40,9 +53,17 @@ CREATE TABLE IF NOT EXISTS evaluations (
     outputs TEXT NOT NULL,
     failure TEXT,
     seconds REAL NOT NULL,
-    created REAL NOT NULL
+    created REAL NOT NULL,
+    checksum TEXT NOT NULL
 );
 """
+
+
+class StoreError(UQInputError):
+    """The evaluation store cannot be used as it is: permissions, another writer, damage.
+
+    ``field`` is the store's file or directory, so the one-line message names it.
+    """
 
 
 @dataclass(frozen=True)
@@ -54,21 +75,108 @@ class StoredEvaluation:
     seconds: float
 
 
+def model_version(model_name: str) -> str:
+    """``package==version`` of the distribution that registered ``model_name``.
+
+    Part of every store key, so a resume after an upgrade of the model's package never
+    reuses evaluations of the old code. Empty for a model no plugin registers (tests), and
+    ``package`` alone for one registered by a package that is not installed as a
+    distribution.
+    """
+    from uqcore.errors import UnknownPluginError
+    from uqcore.plugins import get_registry
+
+    try:
+        package = get_registry().get("model", model_name).package
+    except UnknownPluginError:
+        return ""
+    try:
+        return f"{package}=={importlib.metadata.version(package)}"
+    except (importlib.metadata.PackageNotFoundError, ValueError):
+        return package
+
+
 def evaluation_keys(
-    model_name: str, cache_key: str, inputs: Mapping[str, NDArray[np.float64]]
+    model_name: str,
+    cache_key: str,
+    inputs: Mapping[str, NDArray[np.float64]],
+    version: str | None = None,
 ) -> list[str]:
     """The store key of each sample (row) of a batch of ``inputs``.
 
-    A SHA-256 of the model name, its cache key, and each input's name and float64 bytes,
-    inputs in sorted order; equal keys mean bit-identical inputs to the same model.
+    A SHA-256 of the model name, its package's version (``version``, by default
+    :func:`model_version`), its cache key, and each input's name and float64 bytes,
+    inputs in sorted order; equal keys mean bit-identical inputs to the same model code.
     """
     names = sorted(inputs)
     if not names:
         return []
+    if version is None:
+        version = model_version(model_name)
     table = np.column_stack([np.asarray(inputs[n], dtype="<f8") for n in names])
-    prefix = hashlib.sha256(json.dumps([model_name, cache_key, names]).encode()).digest()
+    prefix = hashlib.sha256(json.dumps([model_name, version, cache_key, names]).encode()).digest()
     table = np.ascontiguousarray(table)
     return [hashlib.sha256(prefix + row.tobytes()).hexdigest() for row in table]
+
+
+def row_checksum(key: str, outputs: str, failure: str | None, seconds: float) -> str:
+    """SHA-256 over a row's key and its exact stored outputs text, failure and seconds."""
+    text = json.dumps([key, outputs, failure, float(seconds).hex()])
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _identity(path: Path) -> tuple[int, int] | None:
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return None
+    return (st.st_dev, st.st_ino)
+
+
+class RunLock:
+    """An exclusive ``flock`` on ``<directory>/uq.lock``, which holds the owner's pid.
+
+    The operating system releases it when the holder exits or is killed, so a stale lock
+    file never blocks a later run. Readers (``uq report``) take no lock.
+    """
+
+    def __init__(self, directory: str | Path) -> None:
+        import fcntl
+
+        self.path = Path(directory) / LOCK_NAME
+        self._fd: int | None = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            holder = os.pread(self._fd, 64, 0).decode(errors="replace").strip() or "?"
+            os.close(self._fd)
+            self._fd = None
+            if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise
+            raise StoreError(
+                str(Path(directory)),
+                f"in use by another uq run (process {holder})",
+                "wait for it to finish or stop it; two writers would compute the same "
+                "evaluations twice",
+            ) from None
+        os.ftruncate(self._fd, 0)
+        os.pwrite(self._fd, f"{os.getpid()}\n".encode(), 0)
+
+    def release(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing the descriptor drops the flock
+            self._fd = None
+
+
+def _writable(path: Path) -> None:
+    """Refuse, naming it, a store directory or file this process cannot write."""
+    directory = path.parent
+    if not directory.is_dir():
+        raise StoreError(str(directory), "directory does not exist", "check the --out path")
+    if not os.access(directory, os.W_OK | os.X_OK):
+        raise StoreError(str(directory), "directory is not writable", "check its permissions")
+    if path.exists() and not os.access(path, os.R_OK | os.W_OK):
+        raise StoreError(str(path), "file is not writable", "check its permissions")
 
 
 class EvaluationStore:
@@ -81,54 +189,99 @@ class EvaluationStore:
     study_hash
         Hash of the study (:meth:`uqcore.study.config.StudyConfig.study_hash`); a store
         created for another study is refused.
+    lock
+        Hold the run directory's lock (:class:`RunLock`) while open; the default.
     """
 
-    def __init__(self, path: str | Path, study_hash: str) -> None:
+    def __init__(self, path: str | Path, study_hash: str, lock: bool = True) -> None:
         self.path = Path(path)
         self.study_hash = study_hash
-        existed = self.path.exists() and self.path.stat().st_size > 0
+        self._conn: sqlite3.Connection | None = None
+        self._lock: RunLock | None = None
+        _writable(self.path)
+        if lock:
+            try:
+                self._lock = RunLock(self.path.parent)
+            except PermissionError:
+                raise StoreError(
+                    str(self.path.parent), "directory is not writable", "check its permissions"
+                ) from None
+        try:
+            self._open()
+        except BaseException:
+            self.close()
+            raise
+
+    # -- opening -------------------------------------------------------------------------
+    def _open(self) -> None:
         try:
             self._conn = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
             self._conn.execute("PRAGMA journal_mode=WAL")
             self._conn.execute("PRAGMA synchronous=FULL")
-            if existed:
+            if self._tables():
                 self._check_existing()
-            else:
-                with self._transaction():
-                    for statement in _SCHEMA.split(";"):
-                        if statement.strip():
-                            self._conn.execute(statement)
-                    self._conn.executemany(
-                        "INSERT INTO meta VALUES (?, ?)",
-                        [
-                            ("schema_version", SCHEMA_VERSION),
-                            ("study_hash", study_hash),
-                            ("created", repr(time.time())),
-                        ],
-                    )
+            else:  # a new file, or one killed before its schema was committed
+                self._create()
+        except sqlite3.OperationalError as exc:  # permissions, disk full, locked: not damage
+            self._unusable(exc)
         except sqlite3.DatabaseError as exc:
             self._damaged(exc)
+        self._identity = _identity(self.path)
 
-    # -- opening -------------------------------------------------------------------------
+    def _tables(self) -> set[str]:
+        assert self._conn is not None
+        return {r[0] for r in self._conn.execute("SELECT name FROM sqlite_master")}
+
+    def _create(self) -> None:
+        assert self._conn is not None
+        with self._transaction():
+            for statement in _SCHEMA.split(";"):
+                if statement.strip():
+                    self._conn.execute(statement)
+            self._conn.executemany(
+                "INSERT INTO meta VALUES (?, ?)",
+                [
+                    ("schema_version", SCHEMA_VERSION),
+                    ("study_hash", self.study_hash),
+                    ("created", repr(time.time())),
+                ],
+            )
+
+    def _unusable(self, exc: Exception) -> None:
+        text = str(exc)
+        if "readonly" in text or "unable to open" in text:
+            raise StoreError(
+                str(self.path), f"cannot be written ({text})", "check its permissions"
+            ) from None
+        raise StoreError(
+            str(self.path), f"cannot be used ({text})", "check the disk and the file's permissions"
+        ) from None
+
     def _damaged(self, exc: Exception) -> None:
-        raise UQInputError(
-            "--resume",
-            f"{self.path} is damaged or not a uqcore evaluation store ({exc})",
-            "delete it to start afresh, or choose another --out",
+        raise StoreError(
+            str(self.path),
+            f"is damaged or not a uqcore evaluation store ({exc})",
+            "move it aside to keep it and choose another --out",
         ) from None
 
     def _check_existing(self) -> None:
+        assert self._conn is not None
         check = self._conn.execute("PRAGMA quick_check").fetchone()[0]
         if check != "ok":
             self._damaged(RuntimeError(check))
-        tables = {r[0] for r in self._conn.execute("SELECT name FROM sqlite_master")}
-        if not {"meta", "evaluations"} <= tables:
+        if not {"meta", "evaluations"} <= self._tables():
             self._damaged(RuntimeError("missing tables"))
         meta = dict(self._conn.execute("SELECT key, value FROM meta").fetchall())
-        if meta.get("schema_version") != SCHEMA_VERSION:
-            self._damaged(RuntimeError(f"schema version {meta.get('schema_version')!r}"))
+        version = meta.get("schema_version")
+        if version != SCHEMA_VERSION:
+            raise StoreError(
+                str(self.path),
+                f"was written by another uqcore version (store schema {version}, this "
+                f"version reads {SCHEMA_VERSION})",
+                "run with that uqcore version, or choose another --out",
+            )
         if meta.get("study_hash") != self.study_hash:
-            raise UQInputError(
+            raise StoreError(
                 "--resume",
                 f"the store {self.path} belongs to another study (hash "
                 f"{meta.get('study_hash')}, this study {self.study_hash})",
@@ -136,10 +289,16 @@ class EvaluationStore:
             )
 
     def _transaction(self):
+        assert self._conn is not None
         return _Transaction(self._conn)
 
     def close(self) -> None:
-        self._conn.close()
+        if self._conn is not None:
+            self._conn.close()
+            self._conn = None
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
 
     def __enter__(self) -> EvaluationStore:
         return self
@@ -149,24 +308,45 @@ class EvaluationStore:
 
     # -- reading and writing -------------------------------------------------------------
     def __len__(self) -> int:
+        assert self._conn is not None
         return int(self._conn.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0])
 
     def get(self, keys: Iterable[str]) -> dict[str, StoredEvaluation]:
-        """The stored evaluations among ``keys`` (absent keys are left out)."""
+        """The stored evaluations among ``keys`` (absent keys are left out).
+
+        Every row read is checked against its checksum; rows that fail it (changed outside
+        uqcore) are a :class:`StoreError` naming the store and how many rows fail.
+        """
+        assert self._conn is not None
         keys = list(dict.fromkeys(keys))
         found: dict[str, StoredEvaluation] = {}
+        bad = 0
         try:
             for start in range(0, len(keys), 500):
                 chunk = keys[start : start + 500]
                 marks = ",".join("?" * len(chunk))
                 rows = self._conn.execute(
-                    f"SELECT key, outputs, failure, seconds FROM evaluations WHERE key IN ({marks})",
+                    "SELECT key, outputs, failure, seconds, checksum FROM evaluations "
+                    f"WHERE key IN ({marks})",
                     chunk,
                 )
-                for key, outputs, failure, seconds in rows:
-                    found[key] = StoredEvaluation(json.loads(outputs), failure, float(seconds))
+                for key, outputs, failure, seconds, checksum in rows:
+                    row = _verified(key, outputs, failure, seconds, checksum)
+                    if row is None:
+                        bad += 1
+                    else:
+                        found[key] = row
+        except sqlite3.OperationalError as exc:
+            self._unusable(exc)
         except sqlite3.DatabaseError as exc:
             self._damaged(exc)
+        if bad:
+            raise StoreError(
+                str(self.path),
+                f"{bad} stored evaluation(s) fail their checksum (changed outside uqcore); "
+                "none was used",
+                "move the store aside to keep it and rerun into a new --out",
+            )
         return found
 
     def put(
@@ -181,34 +361,70 @@ class EvaluationStore:
     ) -> None:
         """Write one evaluated batch in a single committed transaction.
 
-        ``seconds`` is the batch's compute time, shared equally among its samples.
+        ``seconds`` is the batch's compute time, shared equally among its samples. A store
+        file deleted or replaced since it was opened is a :class:`StoreError`, not a write
+        into an unlinked file.
         """
+        assert self._conn is not None
         n = len(keys)
         per = float(seconds) / max(n, 1)
         now = time.time()
         rows = []
         for i, key in enumerate(keys):
             ins = {name: float(v[i]) for name, v in inputs.items()}
-            outs = {name: float(v[i]) for name, v in outputs.items()}
+            outs = json.dumps({name: float(v[i]) for name, v in outputs.items()})
+            failure = failures.get(i)
             rows.append(
                 (
                     key,
                     model_name,
                     cache_key,
                     json.dumps(ins),
-                    json.dumps(outs),
-                    failures.get(i),
+                    outs,
+                    failure,
                     per,
                     now,
+                    row_checksum(key, outs, failure, per),
                 )
             )
         try:
             with self._transaction():
+                if _identity(self.path) != self._identity:
+                    raise StoreError(
+                        str(self.path),
+                        "was deleted or replaced during the run; the run stopped before "
+                        "writing into a file nobody can read",
+                        "rerun with --resume to continue from what the store holds now",
+                    )
                 self._conn.executemany(
-                    "INSERT OR IGNORE INTO evaluations VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows
+                    "INSERT OR IGNORE INTO evaluations VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)", rows
                 )
+        except sqlite3.OperationalError as exc:
+            self._unusable(exc)
         except sqlite3.DatabaseError as exc:
             self._damaged(exc)
+
+
+def _verified(
+    key: str, outputs: object, failure: object, seconds: object, checksum: object
+) -> StoredEvaluation | None:
+    """The row as a :class:`StoredEvaluation`, or None if it fails its checksum or types."""
+    if not (
+        isinstance(outputs, str)
+        and isinstance(seconds, float)
+        and (failure is None or isinstance(failure, str))
+        and checksum == row_checksum(key, outputs, failure, seconds)
+    ):
+        return None
+    try:
+        values = json.loads(outputs)
+    except ValueError:
+        return None
+    if not isinstance(values, dict) or not all(
+        isinstance(v, float | int) and not isinstance(v, bool) for v in values.values()
+    ):
+        return None
+    return StoredEvaluation({k: float(v) for k, v in values.items()}, failure, seconds)
 
 
 class _Transaction:
