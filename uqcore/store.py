@@ -179,6 +179,29 @@ def _writable(path: Path) -> None:
         raise StoreError(str(path), "file is not writable", "check its permissions")
 
 
+def unstarted(directory: str | Path) -> bool:
+    """True if ``directory`` holds nothing but a lock file and a store with no tables yet.
+
+    That is what a run killed while creating its store leaves; a fresh run (or a resume)
+    may start there afresh, nothing was computed.
+    """
+    directory = Path(directory)
+    names = {p.name for p in directory.iterdir()}
+    allowed = {LOCK_NAME, STORE_NAME, *(STORE_NAME + s for s in ("-wal", "-shm", "-journal"))}
+    if not names or not names <= allowed:
+        return False
+    if STORE_NAME not in names:
+        return True
+    try:
+        conn = sqlite3.connect(directory / STORE_NAME, timeout=5.0)
+        try:
+            return not conn.execute("SELECT name FROM sqlite_master").fetchall()
+        finally:
+            conn.close()
+    except sqlite3.Error:
+        return False
+
+
 class EvaluationStore:
     """An SQLite store of model evaluations in a study's output directory.
 

@@ -276,7 +276,9 @@ def check_out_dir(out: Path, resume: bool) -> None:
     """Refuse to overwrite a non-empty output directory unless resuming it."""
     if out.exists() and not out.is_dir():
         raise UQInputError("--out", f"{out} is a file", "choose a directory")
-    non_empty = out.exists() and any(out.iterdir())
+    from uqcore.store import unstarted  # only a lock file and an empty store: fresh
+
+    non_empty = out.exists() and any(out.iterdir()) and not unstarted(out)
     if non_empty and not resume:
         raise UQInputError(
             "--out",
