@@ -121,6 +121,38 @@ class SerialExecutor(Executor):
             yield i, _checked(evaluate_batch(spec, batch))
 
 
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` runs (a zombie, killed but not yet reaped, does not)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as fh:
+            return fh.read().rsplit(b")", 1)[1].split()[0] != b"Z"
+    except (OSError, IndexError):
+        return True  # no /proc: os.kill said it exists
+
+
+def watch_parent(main_pid: int, interval: float = 0.25) -> None:
+    """Exit this worker process as soon as ``main_pid`` (the run's main process) is gone.
+
+    Installed in every pool worker, so a ``kill -9`` of the main process leaves no workers
+    computing for nobody: a daemon thread polls every ``interval`` seconds and calls
+    ``os._exit`` (no cleanup that could block: the results have no reader any more).
+    """
+    import threading
+
+    def poll() -> None:
+        while _alive(main_pid):
+            time.sleep(interval)
+        os._exit(1)
+
+    threading.Thread(target=poll, name="uqcore-watch-parent", daemon=True).start()
+
+
 def _mp_context():
     """``forkserver`` where available (workers fork from one server that has imported
     uqcore once: fast starts, and no fork of a process with threads), else ``spawn``."""
@@ -151,7 +183,12 @@ class ProcessExecutor(Executor):
         if self._pool is None:
             from concurrent.futures import ProcessPoolExecutor
 
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_mp_context())
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers,
+                mp_context=_mp_context(),
+                initializer=watch_parent,
+                initargs=(os.getpid(),),
+            )
         return self._pool
 
     def run(self, spec, batches):

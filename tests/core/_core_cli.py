@@ -9,6 +9,7 @@ import _core_plugin  # noqa: E402
 
 _core_plugin.install()
 
-from uqcore.cli import main  # noqa: E402
+if __name__ == "__main__":  # not again in process-pool workers, which import this file
+    from uqcore.cli import main
 
-main(sys.argv[1:])
+    main(sys.argv[1:])
