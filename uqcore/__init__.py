@@ -15,11 +15,14 @@ from typing import Any
 
 import pluggy
 
+from uqcore.cachedir import configure_environment as _configure_caches
 from uqcore.errors import UQError, UQInputError
 from uqcore.model import InputSpec, Model, ModelOutputs, OutputSpec
 from uqcore.params import RandomParameter
 from uqcore.sampler import Sampler
 from uqcore.surrogate import Surrogate
+
+_configure_caches()  # matplotlib's config and cache under UQCORE_CACHE_DIR
 
 __version__ = "0.1.0"
 

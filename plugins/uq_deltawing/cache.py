@@ -19,15 +19,14 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from uqcore.cachedir import cache_root
+
 _MEMO: dict[str, dict[str, NDArray]] = {}
 
 
 def cache_dir() -> Path:
-    """The cache folder: ``$UQCORE_CACHE_DIR/deltawing`` or ``~/.cache/uqcore/deltawing``."""
-    root = os.environ.get("UQCORE_CACHE_DIR") or os.path.join(
-        os.path.expanduser("~"), ".cache", "uqcore"
-    )
-    return Path(root) / "deltawing"
+    """The cache folder: ``deltawing/`` in :func:`uqcore.cachedir.cache_root`."""
+    return cache_root() / "deltawing"
 
 
 def key_hash(key: dict) -> str:
