@@ -143,3 +143,34 @@ def test_a_store_killed_before_its_schema_starts_afresh(capsys, tmp_path):
     rc, err = uq(capsys, "run", *STEP, "--out", resumed, "--resume")
     assert rc == 0, err
     assert _stored(fresh / "evaluations.sqlite") == _stored(resumed / "evaluations.sqlite") > 200
+
+
+def test_a_changed_row_stops_the_resume_in_one_line(capsys, tmp_path):
+    out = tmp_path / "o"
+    assert uq(capsys, "run", *STEP, "--out", out)[0] == 0
+    con = sqlite3.connect(out / "evaluations.sqlite")
+    with con:  # one digit of one stored output changed behind uqcore's back
+        (key, outputs), *_ = con.execute("SELECT key, outputs FROM evaluations LIMIT 1")
+        changed = outputs.replace("1", "2", 1) if "1" in outputs else outputs.replace("0", "3", 1)
+        con.execute("UPDATE evaluations SET outputs = ? WHERE key = ?", (changed, key))
+    con.close()
+    (out / "results.json").unlink()
+    err = one_line_error(capsys, "run", *STEP, "--out", out, "--resume")
+    assert f"{out / 'evaluations.sqlite'}: 1 stored evaluation(s) fail their checksum" in err
+    assert not (out / "results.json").exists()
+
+
+def test_deleting_the_store_mid_run_stops_the_run_in_one_line(tmp_path):
+    out = tmp_path / "o"
+    env = dict(os.environ, CORE_SLEEP="0.05")
+    cmd = [sys.executable, str(CLI), "run", *STEP, "--out", str(out)]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.time() + 60
+    while _stored(out / "evaluations.sqlite") < 20 and time.time() < deadline:
+        time.sleep(0.02)
+    for suffix in ("", "-wal", "-shm"):
+        (out / f"evaluations.sqlite{suffix}").unlink(missing_ok=True)
+    _, err = proc.communicate(timeout=60)
+    err = err.decode()
+    assert proc.returncode == 2, err
+    assert err.count("\n") == 1 and "was deleted or replaced during the run" in err, err
