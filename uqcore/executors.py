@@ -239,6 +239,7 @@ class DaskExecutor(Executor):
             with dask.config.set({"distributed.worker.multiprocessing-method": _mp_name()}):
                 self._cluster = self._local_cluster(LocalCluster)
             self._client = Client(self._cluster)
+            self._client.run(watch_parent, os.getpid())  # no orphans after a kill -9
         else:
             try:
                 self._client = Client(scheduler, timeout=timeout)
