@@ -29,6 +29,7 @@ import importlib.metadata
 import json
 import os
 import sqlite3
+import sys
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -137,30 +138,32 @@ class RunLock:
     """An exclusive ``flock`` on ``<directory>/uq.lock``, which holds the owner's pid.
 
     The operating system releases it when the holder exits or is killed, so a stale lock
-    file never blocks a later run. Readers (``uq report``) take no lock.
+    file never blocks a later run. Readers (``uq report``) take no lock. Where there is
+    no ``flock`` (Windows) the pid is written and nothing is enforced.
     """
 
     def __init__(self, directory: str | Path) -> None:
-        import fcntl
-
         self.path = Path(directory) / LOCK_NAME
         self._fd: int | None = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as exc:
-            holder = os.pread(self._fd, 64, 0).decode(errors="replace").strip() or "?"
-            os.close(self._fd)
-            self._fd = None
-            if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise
-            raise StoreError(
-                str(Path(directory)),
-                f"in use by another uq run (process {holder})",
-                "wait for it to finish or stop it; two writers would compute the same "
-                "evaluations twice",
-            ) from None
+        if sys.platform != "win32":
+            import fcntl
+
+            try:
+                fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as exc:
+                holder = os.read(self._fd, 64).decode(errors="replace").strip() or "?"
+                os.close(self._fd)
+                self._fd = None
+                if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                    raise
+                raise StoreError(
+                    str(Path(directory)),
+                    f"in use by another uq run (process {holder})",
+                    "wait for it to finish or stop it; two writers would compute the same "
+                    "evaluations twice",
+                ) from None
         os.ftruncate(self._fd, 0)
-        os.pwrite(self._fd, f"{os.getpid()}\n".encode(), 0)
+        os.write(self._fd, f"{os.getpid()}\n".encode())
 
     def release(self) -> None:
         if self._fd is not None:

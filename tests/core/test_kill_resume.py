@@ -101,9 +101,9 @@ levels = [10.0]
 # name, study, executor, batch size of each run (the last one completes): one kill per
 # run before the last
 CHAINS = [
-    ("serial-hopf", HOPF, "serial", [5, 5, 7, 3, 5]),
+    ("serial-hopf", HOPF, "serial", [5, 5, 7, 3, 5, 5]),
     ("process-jump", JUMP, "process", [4, 4, 6, 4]),
-    ("dask-ishigami", ISHIGAMI, "dask", [4, 9, 4, 4]),
+    ("dask-ishigami", ISHIGAMI, "dask", [4, 9, 4]),
 ]
 
 
