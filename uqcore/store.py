@@ -420,7 +420,7 @@ class EvaluationStore:
                         str(self.path),
                         "was deleted or replaced during the run; the run stopped before "
                         "writing into a file nobody can read",
-                        "rerun with --resume to continue from what the store holds now",
+                        "put the store back and rerun with --resume, or rerun into a new --out",
                     )
                 self._conn.executemany(
                     "INSERT OR IGNORE INTO evaluations VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)", rows
