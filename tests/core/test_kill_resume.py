@@ -175,9 +175,12 @@ def _chain(tmp_path: Path, name: str, study: str, executor: str, sizes: list[int
             assert _logged(log) == total - len(before), f"{where} recomputed on resume"
             break
         # a random moment: after a random delay, or once a random share of the rest is in
-        # (always the latter for the first kill: workers are up once rows are stored)
+        # (always the latter for the first kill: workers are up once rows are stored), or,
+        # when too little is left to kill a run mid-way, during its start-up
         delay = rng.uniform(0.2, 3.0) if k and rng.random() < 0.5 else 1e9
         target = len(before) + max(1, int(rng.uniform(0.05, 0.5) * (total - len(before))))
+        if total - len(before) <= 4 * batch:
+            delay = rng.uniform(0.05, 0.3)
         start = time.monotonic()
         while proc.poll() is None and time.monotonic() - start < min(delay, 120):
             if len(_keys(store)) >= target:
