@@ -20,7 +20,10 @@ from typing import TYPE_CHECKING, Any
 
 import pluggy
 
+from uqcore.cachedir import configure_environment as _configure_caches
 from uqcore.errors import UQError, UQInputError
+
+_configure_caches()  # matplotlib's config and cache under UQCORE_CACHE_DIR
 
 if TYPE_CHECKING:
     from uqcore.model import InputSpec, Model, ModelOutputs, OutputSpec
