@@ -22,12 +22,33 @@ import typer
 
 from uqcore.errors import UQInputError
 
+
+class _Command(typer.core.TyperCommand):
+    """A typer command whose help shows plain metavars: ``MODEL``, not ``{model} <str>``."""
+
+    def collect_usage_pieces(self, ctx: Any) -> list[str]:
+        return [p.replace("{", "").replace("}", "") for p in super().collect_usage_pieces(ctx)]
+
+    def format_help(self, ctx: Any, formatter: Any) -> None:
+        for param in self.params:
+            if isinstance(param, typer.core.TyperArgument):
+                param.display_type_rich = lambda ctx: None  # type: ignore[method-assign]
+        super().format_help(ctx, formatter)
+
+
 app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
     help="Uncertainty quantification of expensive nonlinear simulations.",
+)
+command = functools.partial(app.command, cls=_Command)
+
+RANDOM_HELP = (
+    "Random parameter NAME=DIST, repeated for each parameter. DIST is normal:MEAN:STD, "
+    "uniform:LOWER:UPPER, truncnormal:MEAN:STD:LOWER:UPPER, or lognormal:MEAN:STD (mean "
+    "and standard deviation of the variable itself), in the input's own unit."
 )
 
 # click's UsageError, reached through typer's public API: typer re-exports BadParameter from
@@ -37,6 +58,57 @@ UsageError: Any = next(cls for cls in typer.BadParameter.__mro__ if cls.__name__
 
 EXIT_INPUT = 2
 EXIT_INTERRUPTED = 130
+
+
+def _version(value: bool) -> None:
+    if value:
+        from uqcore import __version__
+
+        typer.echo(f"uq (uqcore) {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+) -> None:
+    """Uncertainty quantification of expensive nonlinear simulations."""
+
+
+def _plural(n: int, word: str) -> str:
+    """``1 point``, ``2 points``."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def _unit(unit: str) -> str:
+    """A unit for the terminal: ``-`` for a dimensionless quantity (unit ``"1"``)."""
+    return "-" if unit in ("1", "") else unit
+
+
+def _num(value: Any) -> str:
+    """A number, a list of numbers or anything else, readably."""
+    if isinstance(value, bool) or value is None:
+        return json.dumps(value)
+    if isinstance(value, (int, float)):
+        return format(value, ".6g")
+    if isinstance(value, list) and all(isinstance(v, (int, float)) for v in value):
+        return "[" + ", ".join(format(v, ".6g") for v in value) + "]"
+    return value if isinstance(value, str) else json.dumps(value)
+
+
+def _table(header: list[str], rows: list[list[str]], indent: str = "  ") -> list[str]:
+    """Left-aligned columns, the last one free."""
+    widths = [max(len(r[j]) for r in [header, *rows]) for j in range(len(header) - 1)]
+    lines = []
+    for r in [header, *rows]:
+        cells = [c.ljust(w) for c, w in zip(r, widths)] + [r[-1]]
+        lines.append((indent + "  ".join(cells)).rstrip())
+    return lines
 
 
 def _fail(message: str) -> NoReturn:
@@ -99,7 +171,7 @@ def _numbers(items: list[str] | None, flag: str) -> dict[str, Any]:
 
 
 # -- uq plugins ----------------------------------------------------------------------------
-@app.command()
+@command(short_help="List the installed models, samplers and surrogates.")
 @_guarded
 def plugins(
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
@@ -209,46 +281,110 @@ def _summary(results: dict[str, Any]) -> list[str]:
     return lines
 
 
-@app.command()
+@command(short_help="Run a study (design, surrogates, Monte Carlo, figures).")
 @_guarded
 def run(
-    study: Annotated[Path | None, typer.Argument(help="Study file (TOML).")] = None,
-    out: Annotated[Path | None, typer.Option(help="Output directory.")] = None,
-    resume: Annotated[bool, typer.Option(help="Continue a run in --out.")] = False,
-    executor: Annotated[str | None, typer.Option(help="serial, process (default) or dask.")] = None,
-    workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
+    study: Annotated[
+        Path | None,
+        typer.Argument(metavar="[STUDY.toml]", help="Study file; or compose one with the flags."),
+    ] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(metavar="DIR", help="Output directory (default: results/<study name>)."),
+    ] = None,
+    resume: Annotated[
+        bool, typer.Option(help="Continue (or rerun) the run in --out from its store.")
+    ] = False,
+    executor: Annotated[
+        str | None, typer.Option(metavar="NAME", help="serial, process (default) or dask.")
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option(metavar="N", help="Worker processes (default: all cores).")
+    ] = None,
     scheduler: Annotated[
-        str | None, typer.Option(help="Join a Dask scheduler at tcp://HOST:PORT.")
+        str | None,
+        typer.Option(metavar="ADDRESS", help="Join a Dask scheduler at tcp://HOST:PORT."),
     ] = None,
-    batch_size: Annotated[int | None, typer.Option(help="Samples per model call.")] = None,
-    figures: Annotated[bool | None, typer.Option("--figures/--no-figures")] = None,
+    batch_size: Annotated[
+        int | None, typer.Option(metavar="N", help="Samples per model call.")
+    ] = None,
+    figures: Annotated[
+        bool | None,
+        typer.Option(
+            "--figures/--no-figures",
+            help="Draw the PNG figures into --out (default: the study's run.figures, on).",
+            show_default=False,
+        ),
+    ] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bars.")] = False,
-    model: Annotated[str | None, typer.Option(help="Model name.")] = None,
-    option: Annotated[list[str] | None, typer.Option(help="Model option KEY=VALUE.")] = None,
-    random: Annotated[
-        list[str] | None, typer.Option(help="Random parameter NAME=normal:MEAN:STD.")
+    model: Annotated[
+        str | None, typer.Option(metavar="NAME", help="Model name (`uq plugins` lists them).")
     ] = None,
+    option: Annotated[
+        list[str] | None,
+        typer.Option(metavar="KEY=VALUE", help="Model option, repeated for each option."),
+    ] = None,
+    random: Annotated[list[str] | None, typer.Option(metavar="NAME=DIST", help=RANDOM_HELP)] = None,
     fixed: Annotated[
-        list[str] | None, typer.Option(help="Fixed NAME=V, or swept NAME=V1,V2,...")
+        list[str] | None,
+        typer.Option(
+            metavar="NAME=V[,V2,...]", help="Fixed input NAME=V, or swept over NAME=V1,V2,..."
+        ),
     ] = None,
-    design: Annotated[str | None, typer.Option(help="Training-design sampler.")] = None,
-    design_size: Annotated[int | None, typer.Option(help="Training points.")] = None,
-    design_seed: Annotated[int | None, typer.Option(help="Training-design seed.")] = None,
-    surrogate: Annotated[list[str] | None, typer.Option(help="Surrogate name.")] = None,
-    mc: Annotated[int | None, typer.Option(help="Monte Carlo size.")] = None,
-    mc_seed: Annotated[int | None, typer.Option(help="Monte Carlo seed.")] = None,
-    mc_sampler: Annotated[str | None, typer.Option(help="Monte Carlo sampler.")] = None,
+    design: Annotated[
+        str | None, typer.Option(metavar="SAMPLER", help="Training-design sampler.")
+    ] = None,
+    design_size: Annotated[
+        int | None, typer.Option(metavar="N", help="Number of training points.")
+    ] = None,
+    design_seed: Annotated[
+        int | None, typer.Option(metavar="SEED", help="Training-design seed.")
+    ] = None,
+    surrogate: Annotated[
+        list[str] | None,
+        typer.Option(metavar="NAME", help="Surrogate, repeated for each one to compare."),
+    ] = None,
+    mc: Annotated[int | None, typer.Option(metavar="N", help="Monte Carlo sample size.")] = None,
+    mc_seed: Annotated[int | None, typer.Option(metavar="SEED", help="Monte Carlo seed.")] = None,
+    mc_sampler: Annotated[
+        str | None, typer.Option(metavar="SAMPLER", help="Monte Carlo sampler.")
+    ] = None,
     reference: Annotated[
-        bool | None, typer.Option("--reference/--no-reference", help="Full-model MC.")
+        bool | None,
+        typer.Option(
+            "--reference/--no-reference",
+            help="Also run the Monte Carlo sample on the full model (the reference).",
+            show_default=False,
+        ),
     ] = None,
-    level: Annotated[list[float] | None, typer.Option(help="Exceedance level.")] = None,
-    output: Annotated[list[str] | None, typer.Option(help="Output to analyse.")] = None,
+    level: Annotated[
+        list[float] | None,
+        typer.Option(
+            metavar="X",
+            help="Exceedance level P(output > X), applied to every output; repeatable. "
+            "One output only: -O 'outputs.levels={rms_tip = [0.5]}'.",
+        ),
+    ] = None,
+    output: Annotated[
+        list[str] | None,
+        typer.Option(metavar="NAME", help="Output to analyse (default: all); repeatable."),
+    ] = None,
     override: Annotated[
         list[str] | None,
-        typer.Option("--override", "-O", help="Any study field, e.g. monte_carlo.size=500."),
+        typer.Option(
+            "--override",
+            "-O",
+            metavar="FIELD=VALUE",
+            help="Any study field, e.g. -O monte_carlo.size=500.",
+        ),
     ] = None,
 ) -> None:
-    """Run a study: training design, surrogates, Monte Carlo, statistics, figures."""
+    """Run a study: training design, surrogates, Monte Carlo, statistics, figures.
+
+    The study comes from STUDY.toml, from the flags, or both (the flags win). Everything
+    goes into --out: results.json, the samples as CSV, the figures and the evaluation
+    store that --resume continues from.
+    """
     from uqcore.executors import make_executor
     from uqcore.study.runner import run_study
 
@@ -283,6 +419,7 @@ def run(
     model_obj, _ = build_model(cfg)  # fail fast, before any cluster starts
     validate_study(cfg, model_obj)
     check_out_dir(out_dir, resume)
+    stored_before = _stored_evaluations(out_dir, cfg) if resume else 0
     ex = make_executor(cfg.run.executor, cfg.run.workers, cfg.run.scheduler)
     try:
         source = study.read_text() if study is not None else None
@@ -296,7 +433,24 @@ def run(
             typer.echo(f"warning: case {case['index']}: {w}", err=True)
     for line in _summary(results):
         typer.echo(line)
+    if resume:
+        computed = _stored_evaluations(out_dir, cfg) - stored_before
+        typer.echo(
+            f"resumed: {_plural(stored_before, 'model evaluation')} reused from the store, "
+            f"{computed} computed now"
+        )
     typer.echo(f"results in {out_dir}")
+
+
+def _stored_evaluations(out_dir: Path, cfg: Any) -> int:
+    """How many model evaluations the run's store holds (0 when it has none yet)."""
+    from uqcore.store import EvaluationStore
+    from uqcore.study.runner import STORE_NAME
+
+    if not (out_dir / STORE_NAME).is_file():
+        return 0
+    with EvaluationStore(out_dir / STORE_NAME, cfg.study_hash()) as store:
+        return len(store)
 
 
 # -- uq eval / describe --------------------------------------------------------------------
@@ -316,17 +470,27 @@ def _plain(values: np.ndarray) -> Any:
     return float(values[0]) if values.shape == (1,) else values.tolist()
 
 
-@app.command("eval")
+@command("eval", short_help="Evaluate a model at given inputs.")
 @_guarded
 def eval_(
-    model: Annotated[str, typer.Argument(help="Model name.")],
+    model: Annotated[
+        str, typer.Argument(metavar="MODEL", help="Model name (`uq plugins` lists them).")
+    ],
     set_: Annotated[
-        list[str] | None, typer.Option("--set", help="Input NAME=VALUE (or V1,V2,... ).")
+        list[str] | None,
+        typer.Option(
+            "--set",
+            metavar="NAME=V[,V2,...]",
+            help="Input value (or a batch V1,V2,...); the others take their nominal values.",
+        ),
     ] = None,
-    option: Annotated[list[str] | None, typer.Option(help="Model option KEY=VALUE.")] = None,
+    option: Annotated[
+        list[str] | None,
+        typer.Option(metavar="KEY=VALUE", help="Model option, repeated for each option."),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
-    """Evaluate a model at given inputs (others at their nominal values)."""
+    """Evaluate a model at given inputs (the others at their nominal values)."""
     m = _load_model(model, option)
     inputs = _numbers(set_, "--set")
     prepared = m.prepare_inputs(inputs)
@@ -352,59 +516,134 @@ def eval_(
         typer.echo(json.dumps(result, indent=1))
         return
     units = {s.name: s.unit for s in m.outputs}
+    width = max(len(k) for k in result["outputs"]) if result["outputs"] else 0
     for k, v in result["outputs"].items():
-        typer.echo(f"{k} = {v} {units.get(k, '')}".rstrip())
+        unit = units.get(k, "")
+        shown = "(dimensionless)" if unit in ("", "1") else unit
+        typer.echo(f"{k:<{width}} = {_num(v)} {shown}")
     typer.echo(f"({seconds:.3g} s)")
 
 
-@app.command()
+def _valid_range(lower: float | None, upper: float | None) -> str:
+    if lower is None and upper is None:
+        return "any"
+    if upper is None:
+        return f">= {lower:g}"
+    if lower is None:
+        return f"<= {upper:g}"
+    return f"{lower:g} to {upper:g}"
+
+
+def _diagnostic_lines(info: dict[str, Any], indent: str = "  ") -> list[str]:
+    lines = []
+    for key, value in info.items():
+        if isinstance(value, dict):
+            lines.append(f"{indent}{key}:")
+            lines += _diagnostic_lines(value, indent + "  ")
+        else:
+            lines.append(f"{indent}{key}: {_num(value)}")
+    return lines
+
+
+def describe_lines(info: dict[str, Any]) -> list[str]:
+    """``uq describe`` as tables: options, inputs (with units, nominal values, valid ranges
+    and descriptions), outputs, diagnostics."""
+    lines = [f"model {info['model']}", "", "options:"]
+    lines += _table(
+        ["option", "value"], [[k, _num(v)] for k, v in (info.get("options") or {}).items()]
+    )
+    lines += ["", "inputs:"]
+    lines += _table(
+        ["input", "unit", "nominal", "valid range", "description"],
+        [
+            [
+                s["name"],
+                _unit(s["unit"]),
+                _num(s["nominal"]),
+                _valid_range(s["lower"], s["upper"]),
+                s.get("description", ""),
+            ]
+            for s in info["inputs"]
+        ],
+    )
+    lines += ["", "outputs:"]
+    lines += _table(
+        ["output", "unit", "description"],
+        [[s["name"], _unit(s["unit"]), s.get("description", "")] for s in info["outputs"]],
+    )
+    if info.get("diagnostics"):
+        lines += ["", "diagnostics:"] + _diagnostic_lines(info["diagnostics"])
+    lines += ["", "(unit -: dimensionless)"]
+    return lines
+
+
+@command(short_help="Show a model's options, inputs, outputs and diagnostics.")
 @_guarded
 def describe(
-    model: Annotated[str, typer.Argument(help="Model name.")],
-    option: Annotated[list[str] | None, typer.Option(help="Model option KEY=VALUE.")] = None,
+    model: Annotated[
+        str, typer.Argument(metavar="MODEL", help="Model name (`uq plugins` lists them).")
+    ],
+    option: Annotated[
+        list[str] | None,
+        typer.Option(metavar="KEY=VALUE", help="Model option, repeated for each option."),
+    ] = None,
     set_: Annotated[
-        list[str] | None, typer.Option("--set", help="Input NAME=VALUE for diagnostics.")
+        list[str] | None,
+        typer.Option(
+            "--set", metavar="NAME=V", help="Input value for the diagnostics (default: nominal)."
+        ),
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
-    """Show a model's options, inputs, outputs and diagnostics."""
+    """Show a model's options, inputs, outputs and diagnostics.
+
+    The diagnostics (for the delta wing: natural frequencies, lift slope, linear flutter
+    point) are computed at the nominal inputs or at the --set values; progress goes to
+    stderr.
+    """
     from uqcore.study.results import to_jsonable
 
     m = _load_model(model, option)
     inputs = _numbers(set_, "--set")
     m.prepare_inputs(inputs)  # validates names and ranges
+    at = ", ".join(f"{k}={v}" for k, v in inputs.items()) or "the nominal inputs"
+    typer.echo(f"building {model} and computing its diagnostics at {at} ...", err=True)
+    start = time.perf_counter()
     info = to_jsonable(m.describe(inputs or None))
+    typer.echo(f"done in {time.perf_counter() - start:.1f} s", err=True)
     if as_json:
         typer.echo(json.dumps(info, indent=1))
         return
-    typer.echo(f"model {info['model']}  options {json.dumps(info['options'])}")
-    typer.echo("inputs:")
-    for s in info["inputs"]:
-        rng = f"[{s['lower']}, {s['upper']}]"
-        typer.echo(f"  {s['name']:<16} {s['unit']:<8} nominal {s['nominal']:<12g} {rng}")
-    typer.echo("outputs:")
-    for s in info["outputs"]:
-        typer.echo(f"  {s['name']:<16} {s['unit']:<8} {s['description']}")
-    if info["diagnostics"]:
-        typer.echo("diagnostics:")
-        for k, v in info["diagnostics"].items():
-            typer.echo(f"  {k}: {json.dumps(v)}")
+    for line in describe_lines(info):
+        typer.echo(line)
 
 
 # -- uq sample -----------------------------------------------------------------------------
-@app.command()
+@command(short_help="Draw a design in physical units as CSV.")
 @_guarded
 def sample(
-    sampler: Annotated[str, typer.Argument(help="Sampler name.")],
-    random: Annotated[
-        list[str] | None, typer.Option(help="Random parameter NAME=normal:MEAN:STD.")
+    sampler: Annotated[
+        str, typer.Argument(metavar="SAMPLER", help="Sampler name (`uq plugins` lists them).")
+    ],
+    random: Annotated[list[str], typer.Option(metavar="NAME=DIST", help=RANDOM_HELP)],
+    n: Annotated[
+        int | None,
+        typer.Option(
+            "-n",
+            metavar="N",
+            help="Number of points; required unless the sampler fixes its own size (ccd, points).",
+        ),
     ] = None,
-    n: Annotated[int | None, typer.Option("-n", help="Number of points.")] = None,
-    seed: Annotated[int, typer.Option(help="Seed.")] = 0,
-    param: Annotated[list[str] | None, typer.Option(help="Sampler parameter KEY=VALUE.")] = None,
-    out: Annotated[Path | None, typer.Option(help="CSV file (default: stdout).")] = None,
+    seed: Annotated[int, typer.Option(metavar="SEED", help="Seed.")] = 0,
+    param: Annotated[
+        list[str] | None,
+        typer.Option(metavar="KEY=VALUE", help="Sampler parameter, repeated for each one."),
+    ] = None,
+    out: Annotated[
+        Path | None, typer.Option(metavar="FILE", help="CSV file (default: stdout).")
+    ] = None,
 ) -> None:
-    """Draw a design in physical units and write it as CSV."""
+    """Draw a design in physical units and write it as CSV (one column per parameter)."""
     import uqcore
     from uqcore.params import parse_parameter
     from uqcore.study.config import split_assignment
@@ -423,24 +662,58 @@ def sample(
         typer.echo(text, nl=False)
     else:
         out.write_text(text)
-        typer.echo(f"{x.shape[0]} points written to {out}", err=True)
+        typer.echo(f"{_plural(x.shape[0], 'point')} written to {out}", err=True)
 
 
 # -- uq report -----------------------------------------------------------------------------
-@app.command()
+def _results_file(path: Path) -> Path:
+    """The ``results.json`` of a run directory (or the file itself), which must exist."""
+    from uqcore.study.results import RESULTS_NAME
+
+    target = path if path.is_file() else path / RESULTS_NAME
+    if not target.is_file():
+        run_dir = target.parent
+        raise UQInputError(
+            str(target),
+            "no such file",
+            f"run `uq run STUDY.toml --out {run_dir}` first, or give the --out directory "
+            "of a finished run",
+        )
+    return target
+
+
+@command(short_help="Redraw a finished run's figures; --html writes report.html.")
 @_guarded
 def report(
-    directory: Annotated[Path, typer.Argument(metavar="DIR", help="Output of `uq run`.")],
+    directory: Annotated[
+        Path,
+        typer.Argument(metavar="DIR", help="The --out directory of `uq run`, or its results.json."),
+    ],
+    html: Annotated[
+        bool,
+        typer.Option(
+            "--html/--no-html",
+            help="Also write DIR/report.html: one self-contained page (study, results, "
+            "figures, reproduction notes) that opens offline.",
+        ),
+    ] = False,
 ) -> None:
-    """Re-render the figures of a finished run from its results.json."""
-    from uqcore.plotting import render_figures
+    """Redraw the figures of a finished run from its results.json, into the run directory."""
+    from uqcore.plotting import model_units, render_figures
     from uqcore.study.results import read_results
 
-    results = read_results(directory)
-    files = render_figures(results, directory)
+    path = _results_file(directory)
+    run_dir = path.parent
+    results = read_results(path)
+    files = render_figures(results, run_dir)
     for line in _summary(results):
         typer.echo(line)
-    typer.echo(f"{len(files)} figures written to {directory}")
+    typer.echo(f"{_plural(len(files), 'figure')} written to {run_dir}")
+    if html:
+        from uqcore.report import write_report
+
+        page = write_report(results, run_dir, files, model_units(results))
+        typer.echo(f"report: {page}")
 
 
 # -- entry point ---------------------------------------------------------------------------

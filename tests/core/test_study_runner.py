@@ -251,7 +251,7 @@ def test_two_random_inputs_draw_the_plane_figure(tmp_path):
     }
     run_study(parse_study(raw), tmp_path / "out")
     names = {p.name for p in (tmp_path / "out").glob("*.png")}
-    assert names == {"plane_case0_y.png", "pdf_case0_y.png", "response_case0_y.png"}
+    assert names == {"plane_y.png", "pdf_y.png", "response_y.png"}
 
 
 def test_fixed_size_designs_take_their_own_size(tmp_path):

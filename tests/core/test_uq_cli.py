@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -86,11 +87,24 @@ def test_run_composed_on_the_command_line_then_report(capsys, tmp_path):
     rc, out, _ = uq(capsys, "report", out_dir)
     assert rc == 0
     pngs = sorted(p.name for p in out_dir.glob("*.png"))
-    assert "exceedance_y.png" in pngs and "pdf_case1_y.png" in pngs
-    assert "response_case0_y.png" in pngs
-    # the copy of the study reruns as it is
-    rc, _, err = uq(capsys, "run", out_dir / "study.toml", "--out", out_dir, "--resume", "-q")
+    assert pngs == [
+        "exceedance_y.png",
+        "pdf_y_velocity=1.2.png",
+        "pdf_y_velocity=1.png",
+        "response_y_velocity=1.2.png",
+        "response_y_velocity=1.png",
+    ]
+    # the results file itself is accepted, too
+    rc, out, _ = uq(capsys, "report", out_dir / "results.json")
+    assert rc == 0 and out.endswith(f"5 figures written to {out_dir}\n")
+    # the copy of the study reruns as it is, and says what it reused
+    rc, out, err = uq(capsys, "run", out_dir / "study.toml", "--out", out_dir, "--resume", "-q")
     assert rc == 0, err
+    reused = re.search(
+        r"resumed: (\d+) model evaluations reused from the store, (\d+) computed", out
+    )
+    assert reused is not None, out
+    assert int(reused[1]) >= 2 * 200 and int(reused[2]) == 0  # both Monte Carlo samples
 
 
 def test_example_studies_run(capsys, tmp_path):

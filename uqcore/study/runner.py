@@ -637,6 +637,7 @@ def run_study(
         "study_hash": study.study_hash(),
         "model": {"name": study.model.name, "cache_key": model.cache_key()},
         "random": [p.as_dict() for p in study.random],
+        "units": {s.name: s.unit for s in (*model.inputs, *model.outputs)},
         "outputs": checked["outputs"],
         "exceedance_ci_method": f"{stats.CI_METHOD} {study.outputs.confidence:.0%}",
         "cases": [],
