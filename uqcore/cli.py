@@ -670,7 +670,7 @@ def _results_file(path: Path) -> Path:
     """The ``results.json`` of a run directory (or the file itself), which must exist."""
     from uqcore.study.results import RESULTS_NAME
 
-    target = path if path.is_file() else path / RESULTS_NAME
+    target = path if path.is_file() or path.name == RESULTS_NAME else path / RESULTS_NAME
     if not target.is_file():
         run_dir = target.parent
         raise UQInputError(
