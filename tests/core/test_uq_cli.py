@@ -195,3 +195,57 @@ def test_unwritable_output_and_malformed_scheduler_are_one_line(capsys, tmp_path
     assert "No such file or directory" in err and "x.csv" in err
     err = one_line_error(capsys, "run", *STEP, "--out", tmp_path / "o", "--scheduler", "foo")
     assert err.startswith("error: --scheduler:")
+
+
+COMMANDS = ["plugins", "run", "eval", "describe", "sample", "report"]
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_help_shows_plain_metavars_and_says_what_is_required(capsys, command):
+    rc, out, _ = uq(capsys, command, "--help")
+    assert rc == 0
+    assert not re.search(r"<[a-z\[\]]+>|\{\w+\}", out), out  # no <list[str]>, no {model}
+    for line in out.splitlines():
+        if line.startswith("  --") and "--help" not in line:
+            assert len(line.split()) > 1 or line.strip().endswith("/ --no-figures"), line
+
+
+def test_top_level_help_and_version(capsys):
+    rc, out, _ = uq(capsys, "--help")
+    commands = out.split("Commands:")[1]
+    assert rc == 0 and "..." not in commands  # no summary cut short
+    assert all(f"  {c} " in commands for c in COMMANDS)
+    rc, out, _ = uq(capsys, "--version")
+    from uqcore import __version__
+
+    assert rc == 0 and out == f"uq (uqcore) {__version__}\n"
+
+
+def test_sample_and_run_help_document_every_form(capsys):
+    _, out, _ = uq(capsys, "sample", "--help")
+    text = " ".join(out.split())
+    assert "--random NAME=DIST" in text and "[required]" in text.split("-n N")[0]
+    for form in ("normal:MEAN:STD", "uniform:LOWER:UPPER", "truncnormal:MEAN:STD:LOWER:UPPER"):
+        assert form in text
+    assert "lognormal:MEAN:STD" in text and "required unless the sampler fixes" in text
+    _, out, _ = uq(capsys, "run", "--help")
+    text = " ".join(out.split())
+    assert "--out DIR Output directory (default: results/<study name>)" in text
+    assert "--figures / --no-figures Draw the PNG figures" in text
+    assert "applied to every output" in text
+
+
+def test_eval_and_describe_print_units_and_tables(capsys):
+    rc, out, _ = uq(capsys, "eval", "core-step", "--set", "x=1.5")
+    assert rc == 0
+    first = out.splitlines()[0]
+    assert re.fullmatch(r"y  = [0-9.e+-]+ \(dimensionless\)", first), first
+    rc, out, err = uq(capsys, "describe", "core-step", "--option", "fail_above=3")
+    assert rc == 0
+    assert "building core-step and computing its diagnostics at the nominal inputs" in err
+    assert "None" not in out and "{" not in out
+    rows = {line.split()[0]: line.split() for line in out.splitlines() if line.startswith("  ")}
+    assert rows["velocity"][:4] == ["velocity", "m/s", "1", "0"] and "100" in rows["velocity"]
+    assert rows["x"][1] == "-" and rows["fail_above"] == ["fail_above", "3"]
+    header = next(line for line in out.splitlines() if line.startswith("  input "))
+    assert header.split() == ["input", "unit", "nominal", "valid", "range", "description"]
