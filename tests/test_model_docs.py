@@ -1,0 +1,73 @@
+"""docs/studies.md lists the built-in models exactly as their own specs describe them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from uqcore.model_docs import (
+    BEGIN,
+    END,
+    builtin_models,
+    generated_part,
+    models_markdown,
+    option_help,
+    replace_section,
+)
+from uqcore.plugins import get_registry
+
+STUDIES = Path(__file__).resolve().parents[1] / "docs" / "studies.md"
+
+
+def test_the_models_section_of_the_docs_matches_the_specs():
+    text = STUDIES.read_text()
+    assert generated_part(text) == models_markdown(), (
+        "docs/studies.md is out of date with the models' specs: "
+        "run `python -m uqcore.model_docs docs/studies.md`"
+    )
+
+
+def test_every_builtin_model_input_output_and_option_is_listed():
+    names = [n for n, _ in builtin_models()]
+    assert {"delta-wing", "hopf", "ishigami", "jump"} <= set(names)
+    part = generated_part(STUDIES.read_text())
+    for name, cls in builtin_models():
+        model = cls()
+        section = part.split(f"#### `{name}`")[1].split("#### ")[0]
+        for spec in (*model.inputs, *model.outputs):
+            assert f"| `{spec.name}` |" in section, (name, spec.name)
+        for option in cls.option_names():
+            assert f"| `{option}` |" in section, (name, option)
+    assert get_registry().get("model", "delta-wing").cls in dict(builtin_models()).values()
+
+
+def test_a_changed_spec_makes_the_section_differ():
+    text = replace_section(f"a\n{BEGIN}\nold\n{END}\nb\n", "new\n")
+    assert text == f"a\n{BEGIN}\n\nnew\n\n{END}\nb\n" and generated_part(text) == "new\n"
+    assert generated_part(STUDIES.read_text().replace("| free-stream speed U |", "| x |", 1)) != (
+        models_markdown()
+    )
+
+
+def test_option_help_reads_grouped_numpy_parameters():
+    class Demo:
+        """Demo.
+
+        Parameters
+        ----------
+        a, b
+            Two lengths (m),
+            continued.
+        c
+            Third.
+
+        Notes
+        -----
+        d
+            not a parameter.
+        """
+
+    assert option_help(Demo) == {
+        "a": "Two lengths (m), continued.",
+        "b": "Two lengths (m), continued.",
+        "c": "Third.",
+    }
