@@ -6,8 +6,12 @@ figures (Fig. 1, Fig. 3, Figs. 4-6, Figs. 7-16, Fig. 17) as PNG files, plus a Ma
 table (mean, std, P(rms > level) with its 95% Wilson interval, KS distance to the full
 Monte Carlo, full-model runs, seconds) and the cost ratio full MCS / two-region RSM::
 
-    python examples/attar_dowell_report.py results/attar_dowell_1d results/attar_dowell_2d \
-        --out docs/img/reproduction --table docs/reproduction_table.md
+    .venv/bin/python examples/attar_dowell_report.py results/attar_dowell_1d \
+        results/attar_dowell_2d
+
+writes them into ``results/attar_dowell_1d/reproduction/`` (``--out DIR`` elsewhere, and
+``--table FILE`` the table; the figures of ``docs/reproduction.md`` were made with
+``--out docs/img/reproduction``).
 """
 
 from __future__ import annotations
@@ -22,7 +26,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from uqcore.study.results import read_csv, read_results  # noqa: E402
+from uqcore.study.naming import path_under  # noqa: E402
+from uqcore.study.results import RESULTS_NAME, read_csv, read_results  # noqa: E402
 
 OUTPUT = "rms_tip"
 RSM = "rsm-two-region"
@@ -35,11 +40,11 @@ def _cases(results: dict) -> dict[float, dict]:
 
 
 def _samples(run_dir: Path, case: dict) -> dict[str, np.ndarray]:
-    return read_csv(run_dir / case["samples_file"])
+    return read_csv(path_under(run_dir, case["samples_file"]))
 
 
 def _training(run_dir: Path, case: dict) -> dict[str, np.ndarray]:
-    return read_csv(run_dir / case["training_file"])
+    return read_csv(path_under(run_dir, case["training_file"]))
 
 
 def figure_1(run_dir: Path, results: dict, out: Path, speed: float = 29.0) -> Path:
@@ -275,11 +280,22 @@ def table(studies: dict[str, dict], levels: list[str]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run_1d", type=Path)
-    parser.add_argument("run_2d", type=Path, nargs="?")
-    parser.add_argument("--out", type=Path, default=Path("docs/img/reproduction"))
-    parser.add_argument("--table", type=Path)
+    parser.add_argument("run_1d", type=Path, help="--out of examples/attar_dowell_1d.toml")
+    parser.add_argument(
+        "run_2d", type=Path, nargs="?", help="--out of examples/attar_dowell_2d.toml"
+    )
+    parser.add_argument("--out", type=Path, help="figure directory (default: RUN_1D/reproduction)")
+    parser.add_argument("--table", type=Path, help="also write the table to this file")
     args = parser.parse_args()
+    for run, study in ((args.run_1d, "1d"), (args.run_2d, "2d")):
+        if run is not None and not (run / RESULTS_NAME).is_file():
+            parser.exit(
+                2,
+                f"error: {run / RESULTS_NAME}: no such file (run `uq run "
+                f"examples/attar_dowell_{study}.toml --out {run}` first)\n",
+            )
+    if args.out is None:
+        args.out = args.run_1d / "reproduction"
     args.out.mkdir(parents=True, exist_ok=True)
     studies = {"1-D (thickness)": read_results(args.run_1d / "results.json")}
     r1 = studies["1-D (thickness)"]
@@ -298,6 +314,7 @@ def main() -> None:
     if args.table:
         args.table.write_text(text + "\n")
     print(text)
+    print(f"figures in {args.out}")
 
 
 if __name__ == "__main__":
