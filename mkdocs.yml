@@ -2,6 +2,7 @@ site_name: uqcore
 site_description: Uncertainty quantification for expensive nonlinear simulations with bifurcations
 theme:
   name: material
+  font: false                        # system fonts, none fetched from another site
   features:
     - navigation.sections
     - content.code.copy
@@ -13,8 +14,8 @@ markdown_extensions:
   - pymdownx.arithmatex:
       generic: true
   - pymdownx.superfences
-extra_javascript:
-  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+hooks:
+  - docs_hooks/mathml.py             # formulas to MathML at build time, no script
 plugins:
   - search
   - mkdocstrings:
