@@ -2,27 +2,29 @@
 
 from __future__ import annotations
 
+import importlib.util
+import sys
 from pathlib import Path
 
-from uqcore.model_docs import (
-    BEGIN,
-    END,
-    builtin_models,
-    generated_part,
-    models_markdown,
-    option_help,
-    replace_section,
-)
 from uqcore.plugins import get_registry
 
-STUDIES = Path(__file__).resolve().parents[1] / "docs" / "studies.md"
+ROOT = Path(__file__).resolve().parents[1]
+STUDIES = ROOT / "docs" / "studies.md"
+_spec = importlib.util.spec_from_file_location("model_docs", ROOT / "docs_hooks" / "model_docs.py")
+model_docs = importlib.util.module_from_spec(_spec)
+sys.modules["model_docs"] = model_docs
+_spec.loader.exec_module(model_docs)
+BEGIN, END = model_docs.BEGIN, model_docs.END
+builtin_models, generated_part = model_docs.builtin_models, model_docs.generated_part
+models_markdown, option_help = model_docs.models_markdown, model_docs.option_help
+replace_section = model_docs.replace_section
 
 
 def test_the_models_section_of_the_docs_matches_the_specs():
     text = STUDIES.read_text()
     assert generated_part(text) == models_markdown(), (
         "docs/studies.md is out of date with the models' specs: "
-        "run `python -m uqcore.model_docs docs/studies.md`"
+        "run `python docs_hooks/model_docs.py docs/studies.md`"
     )
 
 

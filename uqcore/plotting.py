@@ -240,7 +240,8 @@ def plot_response(
     fig.suptitle(
         _title(
             f"{output} along each random input",
-            f"other inputs at their mean{_at(case, units, sep='; ')}",
+            (case_title(case, units) + "; " if case.get("swept") else "")
+            + "other inputs at their mean",
         )
     )
     fig.savefig(path, dpi=_DPI)
@@ -271,7 +272,7 @@ def plot_plane(
     if basis.size == 0:
         basis = np.concatenate([v[np.isfinite(v)] for v in values])
     vmin, vmax = (float(basis.min()), float(basis.max())) if basis.size else (0.0, 1.0)
-    ncol = min(len(methods), 3)
+    ncol = 2 if len(methods) == 4 else min(len(methods), 3)
     nrow = -(-len(methods) // ncol)
     fig, axes = plt.subplots(
         nrow,
