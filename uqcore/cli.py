@@ -286,7 +286,7 @@ def _summary(results: dict[str, Any]) -> list[str]:
 def run(
     study: Annotated[
         Path | None,
-        typer.Argument(metavar="[STUDY.toml]", help="Study file; or compose one with the flags."),
+        typer.Argument(metavar="STUDY.toml", help="Study file; or compose one with the flags."),
     ] = None,
     out: Annotated[
         Path | None,
@@ -607,7 +607,11 @@ def describe(
     inputs = _numbers(set_, "--set")
     m.prepare_inputs(inputs)  # validates names and ranges
     at = ", ".join(f"{k}={v}" for k, v in inputs.items()) or "the nominal inputs"
-    typer.echo(f"building {model} and computing its diagnostics at {at} ...", err=True)
+    typer.echo(
+        f"building {model} and computing its diagnostics at {at} "
+        "(a first call also fills the model's caches: up to a minute for the delta wing) ...",
+        err=True,
+    )
     start = time.perf_counter()
     info = to_jsonable(m.describe(inputs or None))
     typer.echo(f"done in {time.perf_counter() - start:.1f} s", err=True)

@@ -190,3 +190,20 @@ def test_html_report_escapes_what_it_reads(swept_run):
     page = report_html(results, swept_run, [])
     assert "<script>" not in page and '<img src="http' not in page
     assert "&lt;script&gt;alert(1)&lt;/script&gt;" in page
+
+
+def test_report_script_names_a_missing_run_and_writes_nowhere(tmp_path):
+    import subprocess
+    import sys
+
+    script = Path(__file__).resolve().parents[2] / "examples" / "attar_dowell_report.py"
+    run = tmp_path / "results" / "attar_dowell_1d"
+    done = subprocess.run(
+        [sys.executable, str(script), str(run)], capture_output=True, text=True, cwd=tmp_path
+    )
+    assert done.returncode == 2
+    assert done.stderr == (
+        f"error: {run}/results.json: no such file (run `uq run "
+        f"examples/attar_dowell_1d.toml --out {run}` first)\n"
+    )
+    assert list(tmp_path.iterdir()) == []
