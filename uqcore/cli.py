@@ -506,7 +506,7 @@ def eval_(
             "check the inputs against `uq describe`",
         )
     names = m.output_names()
-    result = {
+    result: dict[str, Any] = {
         "model": model,
         "inputs": {k: _plain(v) for k, v in prepared.items()},
         "outputs": {k: _plain(outputs[k]) for k in names if k in outputs},
@@ -516,8 +516,9 @@ def eval_(
         typer.echo(json.dumps(result, indent=1))
         return
     units = {s.name: s.unit for s in m.outputs}
-    width = max(len(k) for k in result["outputs"]) if result["outputs"] else 0
-    for k, v in result["outputs"].items():
+    values: dict[str, Any] = result["outputs"]
+    width = max((len(k) for k in values), default=0)
+    for k, v in values.items():
         unit = units.get(k, "")
         shown = "(dimensionless)" if unit in ("", "1") else unit
         typer.echo(f"{k:<{width}} = {_num(v)} {shown}")

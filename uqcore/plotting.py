@@ -42,7 +42,7 @@ from uqcore.study.results import read_csv  # noqa: E402
 _DPI = 120
 _TITLE_WIDTH = 70  # characters per title line before wrapping
 
-_COLOURS = plt.get_cmap("tab10").colors
+_COLOURS = [plt.get_cmap("tab10")(k) for k in range(10)]
 _LINES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1)), (0, (3, 1, 1, 1, 1, 1))]
 _MARKERS = ["o", "s", "^", "D", "v", "P", "X", "<", ">", "h"]
 FULL_STYLE = {"color": "0.25", "ls": "-", "marker": "s"}
@@ -66,7 +66,7 @@ def model_units(results: Mapping[str, Any]) -> dict[str, str]:
     try:
         import uqcore
 
-        m = uqcore.load_model(name, **dict(model.get("options") or {}))
+        m: Any = uqcore.load_model(name, **dict(model.get("options") or {}))
     except Exception:  # figures of a run whose model is no longer installed
         return {}
     return {s.name: s.unit for s in (*m.inputs, *m.outputs)}

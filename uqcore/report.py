@@ -50,6 +50,13 @@ def _num(value: Any, spec: str = ".4g") -> str:
     return _e(value)
 
 
+def _plain(value: Any) -> str:
+    """A number as ``%g`` (``3.3e+09``), anything else as it is."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return format(value, "g")
+    return str(value)
+
+
 def _unit(units: Mapping[str, str], name: str) -> str:
     unit = units.get(name, "")
     return "" if unit in ("", "1") else f" {unit}"
@@ -88,7 +95,7 @@ def _study_section(results: Mapping[str, Any], units: Mapping[str, str]) -> list
         out.append('<tr><th class="name">input</th><th class="name">distribution</th></tr>')
         for p in params:
             args = ", ".join(
-                f"{k} = {v}{_unit(units, p['name'])}"
+                f"{k} = {_plain(v)}{_unit(units, p['name'])}"
                 for k, v in p.items()
                 if k not in ("name", "distribution")
             )
