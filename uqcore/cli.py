@@ -45,6 +45,12 @@ app = typer.Typer(
 )
 command = functools.partial(app.command, cls=_Command)
 
+SUMMARY_LEGEND = (
+    "(P>L: probability that the output exceeds L; KS: Kolmogorov-Smirnov distance to the "
+    "full-model sample; runs: full-model evaluations the method needed; s: its compute "
+    "seconds)"
+)
+
 RANDOM_HELP = (
     "Random parameter NAME=DIST, repeated for each parameter. DIST is normal:MEAN:STD, "
     "uniform:LOWER:UPPER, truncnormal:MEAN:STD:LOWER:UPPER, or lognormal:MEAN:STD (mean "
@@ -433,6 +439,7 @@ def run(
             typer.echo(f"warning: case {case['index']}: {w}", err=True)
     for line in _summary(results):
         typer.echo(line)
+    typer.echo(SUMMARY_LEGEND)
     if resume:
         computed = _stored_evaluations(out_dir, cfg) - stored_before
         typer.echo(
@@ -713,6 +720,7 @@ def report(
     files = render_figures(results, run_dir)
     for line in _summary(results):
         typer.echo(line)
+    typer.echo(SUMMARY_LEGEND)
     typer.echo(f"{_plural(len(files), 'figure')} written to {run_dir}")
     if html:
         from uqcore.report import write_report
