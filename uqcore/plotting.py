@@ -176,9 +176,16 @@ def plot_response(
         if samples and f"full:{output}" in samples and name in samples:
             y = samples[f"full:{output}"]
             ok = np.isfinite(y)
-            ax.plot(
-                samples[name][ok], y[ok], ".", ms=2, color="0.65", label="full model (MC)", zorder=1
-            )
+            if ok.any():
+                ax.plot(
+                    samples[name][ok],
+                    y[ok],
+                    ".",
+                    ms=2,
+                    color="0.65",
+                    label="full model (MC)",
+                    zorder=1,
+                )
         for k, m in enumerate(surrogates):
             curve = case["methods"][m].get("curves", {}).get(output, {}).get(name)
             if not curve:
@@ -221,16 +228,17 @@ def plot_response(
                 mfc="none",
                 ms=8,
                 mew=1.3,
-                label=label,
+                label=label if ok.any() else "_nolegend_",
                 zorder=20,
             )
-            if (~ok).any():
+            if (~ok).any():  # no output to plot: marked along the bottom of the axes
                 ax.plot(
                     x[~ok],
-                    np.zeros((~ok).sum()),
+                    np.full((~ok).sum(), 0.03),
                     "rx",
                     ms=8,
-                    label=f"failed runs ({label})",
+                    transform=ax.get_xaxis_transform(),
+                    label=f"failed runs ({label}), at the bottom",
                     zorder=21,
                 )
         ax.set_xlabel(axis_label(name, units))
