@@ -6,8 +6,12 @@ figures (Fig. 1, Fig. 3, Figs. 4-6, Figs. 7-16, Fig. 17) as PNG files, plus a Ma
 table (mean, std, P(rms > level) with its 95% Wilson interval, KS distance to the full
 Monte Carlo, full-model runs, seconds) and the cost ratio full MCS / two-region RSM::
 
-    python examples/attar_dowell_report.py results/attar_dowell_1d results/attar_dowell_2d \
-        --out docs/img/reproduction --table docs/reproduction_table.md
+    .venv/bin/python examples/attar_dowell_report.py results/attar_dowell_1d \
+        results/attar_dowell_2d
+
+writes them into ``results/attar_dowell_1d/reproduction/`` (``--out DIR`` elsewhere, and
+``--table FILE`` the table; the figures of ``docs/reproduction.md`` were made with
+``--out docs/img/reproduction``).
 """
 
 from __future__ import annotations
@@ -22,7 +26,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from uqcore.study.results import read_csv, read_results  # noqa: E402
+from uqcore.study.naming import path_under  # noqa: E402
+from uqcore.study.results import (  # noqa: E402
+    RESULTS_NAME,
+    method_timings,
+    read_csv,
+    read_results,
+)
 
 OUTPUT = "rms_tip"
 RSM = "rsm-two-region"
@@ -35,11 +45,11 @@ def _cases(results: dict) -> dict[float, dict]:
 
 
 def _samples(run_dir: Path, case: dict) -> dict[str, np.ndarray]:
-    return read_csv(run_dir / case["samples_file"])
+    return read_csv(path_under(run_dir, case["samples_file"]))
 
 
 def _training(run_dir: Path, case: dict) -> dict[str, np.ndarray]:
-    return read_csv(run_dir / case["training_file"])
+    return read_csv(path_under(run_dir, case["training_file"]))
 
 
 def figure_1(run_dir: Path, results: dict, out: Path, speed: float = 29.0) -> Path:
@@ -219,6 +229,11 @@ def figure_17(studies: dict[str, dict], out: Path, level: str, methods: list[str
     return path
 
 
+def _seconds(results: dict, case: dict, method: str) -> float:
+    """A method's compute seconds in a case (timings.json, beside results.json)."""
+    return float(method_timings(results, case["index"], method).get("seconds", float("nan")))
+
+
 def table(studies: dict[str, dict], levels: list[str]) -> str:
     """Markdown: per study, speed and method the statistics and costs."""
     lines = []
@@ -243,10 +258,10 @@ def table(studies: dict[str, dict], levels: list[str]) -> str:
                 ks = st.get("ks_distance")
                 ks = f"{ks:.3f}" if isinstance(ks, (int, float)) else "-"
                 lines.append(
-                    f"| {speed:g} | {method} | {st['mean']:.4f} | {st['std']:.4f} | {ps} | {ks} | {entry['n_model_evaluations']} | {entry['seconds']:.3g} |"
+                    f"| {speed:g} | {method} | {st['mean']:.4f} | {st['std']:.4f} | {ps} | {ks} | {entry['n_model_evaluations']} | {_seconds(results, case, method):.3g} |"
                 )
-        full_s = sum(c["methods"]["full"]["seconds"] for c in results["cases"])
-        rsm_s = sum(c["methods"][RSM]["seconds"] for c in results["cases"])
+        full_s = sum(_seconds(results, c, "full") for c in results["cases"])
+        rsm_s = sum(_seconds(results, c, RSM) for c in results["cases"])
         full_n = sum(c["methods"]["full"]["n_model_evaluations"] for c in results["cases"])
         rsm_n = sum(c["methods"][RSM]["n_model_evaluations"] for c in results["cases"])
         lines += [
@@ -275,11 +290,22 @@ def table(studies: dict[str, dict], levels: list[str]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run_1d", type=Path)
-    parser.add_argument("run_2d", type=Path, nargs="?")
-    parser.add_argument("--out", type=Path, default=Path("docs/img/reproduction"))
-    parser.add_argument("--table", type=Path)
+    parser.add_argument("run_1d", type=Path, help="--out of examples/attar_dowell_1d.toml")
+    parser.add_argument(
+        "run_2d", type=Path, nargs="?", help="--out of examples/attar_dowell_2d.toml"
+    )
+    parser.add_argument("--out", type=Path, help="figure directory (default: RUN_1D/reproduction)")
+    parser.add_argument("--table", type=Path, help="also write the table to this file")
     args = parser.parse_args()
+    for run, study in ((args.run_1d, "1d"), (args.run_2d, "2d")):
+        if run is not None and not (run / RESULTS_NAME).is_file():
+            parser.exit(
+                2,
+                f"error: {run / RESULTS_NAME}: no such file (run `uq run "
+                f"examples/attar_dowell_{study}.toml --out {run}` first)\n",
+            )
+    if args.out is None:
+        args.out = args.run_1d / "reproduction"
     args.out.mkdir(parents=True, exist_ok=True)
     studies = {"1-D (thickness)": read_results(args.run_1d / "results.json")}
     r1 = studies["1-D (thickness)"]
@@ -298,6 +324,7 @@ def main() -> None:
     if args.table:
         args.table.write_text(text + "\n")
     print(text)
+    print(f"figures in {args.out}")
 
 
 if __name__ == "__main__":

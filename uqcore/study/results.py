@@ -131,6 +131,7 @@ class Results(TypedDict, total=False):
     study_hash: str
     model: dict[str, Any]
     random: list[dict[str, Any]]
+    units: dict[str, str]  # input and output name -> unit (from the model's specs)
     outputs: list[str]
     exceedance_ci_method: str
     failure_rule: str

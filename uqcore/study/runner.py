@@ -159,6 +159,7 @@ def run_plan(
         "study_hash": study.study_hash(),
         "model": {"name": study.model.name, "cache_key": plan.model.cache_key()},
         "random": [p.as_dict() for p in study.random],
+        "units": {s.name: s.unit for s in (*plan.model.inputs, *plan.model.outputs)},
         "outputs": [o for o in plan.outputs if any(o in c["outputs"] for c in cases)],
         "exceedance_ci_method": f"{stats.CI_METHOD} {study.outputs.confidence:.0%}",
         "failure_rule": FAILURE_RULE,
