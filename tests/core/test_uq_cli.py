@@ -78,7 +78,7 @@ def test_run_composed_on_the_command_line_then_report(capsys, tmp_path):
     out_dir = tmp_path / "run"
     rc, out, err = uq(capsys, "run", *STEP, "--out", out_dir, "-O", "outputs.names=['y']")
     assert rc == 0, err
-    assert "KS: Kolmogorov-Smirnov distance to the full-model sample" in out
+    assert "KS: Kolmogorov-Smirnov distance to the full model" in out
     assert "velocity=1.2" in out and "core-poly" in out
     res = json.loads((out_dir / "results.json").read_text())
     assert [c["fixed"]["velocity"] for c in res["cases"]] == [1.0, 1.2]
