@@ -1,7 +1,11 @@
+import json
+
 import numpy as np
 import pytest
 
+import uqcore
 from uqcore.errors import UQInputError
+from uqcore.plugins import get_registry, reset_registry
 from uqcore.surrogate import Surrogate
 
 
@@ -25,7 +29,20 @@ class Line(Surrogate):
         return self.coef_[0] + X @ self.coef_[1:]
 
 
-def test_json_round_trip_gives_identical_predictions(tmp_path):
+class _LinePlugin:
+    @uqcore.hookimpl
+    def register_surrogates(self, register):
+        register("test-line", Line)
+
+
+@pytest.fixture
+def line_registered():
+    get_registry().add_plugin(_LinePlugin(), package="uqcore-tests")
+    yield
+    reset_registry()
+
+
+def test_json_round_trip_gives_identical_predictions(tmp_path, line_registered):
     rng = np.random.default_rng(0)
     X = rng.normal(size=(20, 2))
     y = 1.0 + X @ [2.0, -3.0] + 0.01 * rng.normal(size=20)
@@ -34,6 +51,7 @@ def test_json_round_trip_gives_identical_predictions(tmp_path):
     model.save(path)
     loaded = Surrogate.load(path)
     assert isinstance(loaded, Line)
+    assert json.loads(path.read_text())["surrogate"] == "test-line"
     assert loaded.ridge == 1e-9
     np.testing.assert_array_equal(loaded.predict(X), model.predict(X))
 
@@ -50,3 +68,8 @@ def test_loo_error_is_exact_for_an_exact_model():
     assert cv["rmse"] < 1e-12
     noisy = 2 * X[:, 0] + 1 + np.array([0, 0.1, 0, -0.1, 0, 0.1, 0, -0.1])
     assert Line().cross_validation_error(X, noisy, folds=4)["rmse"] > 0.01
+
+
+def test_an_unregistered_surrogate_cannot_be_saved_by_name():
+    with pytest.raises(UQInputError, match="not a registered surrogate"):
+        Line().to_dict()
