@@ -69,12 +69,17 @@ class Model:
     Subclasses set ``inputs`` and ``outputs`` (tuples of :class:`InputSpec` and
     :class:`OutputSpec`), take their options as explicit keyword arguments of ``__init__``
     stored under the same attribute names (as scikit-learn estimators do), and implement
-    :meth:`_evaluate`.
+    :meth:`_evaluate`. Options are checked in ``__init__`` with the helpers of
+    :mod:`uqcore.options` (ints are ints, booleans are booleans, numbers finite and in
+    range), so a bad option is a one-line error before any computing.
     """
 
     name: ClassVar[str] = "model"
     inputs: tuple[InputSpec, ...] = ()
     outputs: tuple[OutputSpec, ...] = ()
+    #: Options that bound the work but never change a result (``max_steps``): left out of
+    #: :meth:`cache_key`, so raising a bound reuses the stored evaluations.
+    non_result_options: ClassVar[tuple[str, ...]] = ()
 
     # -- options -------------------------------------------------------------------------
     @classmethod
@@ -94,7 +99,9 @@ class Model:
         """A stable hash of the model class and its options, for stores and caches."""
         payload = {
             "model": f"{type(self).__module__}.{type(self).__qualname__}",
-            "options": self.get_options(),
+            "options": {
+                k: v for k, v in self.get_options().items() if k not in self.non_result_options
+            },
         }
         text = json.dumps(payload, sort_keys=True, default=_json_default)
         return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -34,6 +34,15 @@ from uqcore.errors import UQInputError
 class Surrogate(RegressorMixin, BaseEstimator):
     """Base class of every surrogate plugin."""
 
+    # -- parameter checks --------------------------------------------------------------
+    def check_params(self) -> None:
+        """Check the constructor parameters alone (no data): types, ranges, choices.
+
+        Raises :class:`~uqcore.errors.UQInputError` naming ``surrogate.<param>``. A study
+        calls it when it is read, before any computing; ``fit`` calls it too. Subclasses
+        override it with the helpers of :mod:`uqcore.options`; the default accepts all.
+        """
+
     # -- size checks -------------------------------------------------------------------
     def n_coefficients(self, n_features: int) -> int:
         """Fewest training points this surrogate can be fitted with for ``n_features``."""

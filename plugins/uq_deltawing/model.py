@@ -37,12 +37,43 @@ from uq_deltawing.geometry import (
 )
 from uqcore.errors import UQInputError
 from uqcore.model import InputSpec, Model, OutputSpec
+from uqcore.options import (
+    DEFAULT_MAX_STEPS,
+    as_bool,
+    as_choice,
+    as_float,
+    as_int,
+    as_optional,
+    check_steps,
+)
 
 Array = NDArray[np.float64]
 
 #: Threads marching chunks of a batch concurrently (environment, not an option, because it
 #: never changes results): ``UQCORE_DELTAWING_THREADS``, default 1.
 THREADS_ENV = "UQCORE_DELTAWING_THREADS"
+
+
+def threads_from_env() -> int:
+    """The thread count of ``UQCORE_DELTAWING_THREADS`` (1 when unset), checked."""
+    text = os.environ.get(THREADS_ENV, "1").strip() or "1"
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if not 1 <= value <= 1024:
+        raise UQInputError(
+            THREADS_ENV, f"must be a whole number of threads, got {text!r}", "e.g. 4, or unset it"
+        )
+    return value
+
+
+#: Bounds of the discretization options: well above any converged setting, low enough
+#: that a typo (``n_spanwise = 1e9``) fails at once instead of exhausting memory.
+MAX_PANELS = 200
+MAX_MODES = 100
+MAX_MESH = 200
+MAX_DT_FACTOR = 10.0
 
 #: Sea-level ISA air density (kg/m^3), ICAO Standard Atmosphere (Doc 7488); the Duke
 #: low-speed wind tunnel runs at ambient, near-sea-level conditions.
@@ -69,7 +100,12 @@ class DeltaWingModel(Model):
     sim_time, rms_fraction
         Simulated time (s) and the final fraction of it used for the outputs.
     dt_factor
-        Step length ``U dt`` in root panel chords (1: the paper's dt = panel chord / U).
+        Step length ``U dt`` in root panel chords (1: the paper's dt = panel chord / U),
+        at most 10.
+    max_steps
+        Most time steps one sample may take (``sim_time U / step length`` at the highest
+        velocity, 200 m/s); more is refused when the model is built, so a mistyped
+        ``sim_time`` cannot run for days.
     subiteration_tol, max_subiterations
         Fluid-structure subiteration: relative change of the generalized forces, cap.
     initial_disturbance
@@ -91,6 +127,7 @@ class DeltaWingModel(Model):
     """
 
     name = "delta-wing"
+    non_result_options = ("max_steps",)
     inputs = (
         InputSpec("thickness", "m", THICKNESS, 1e-5, 0.05, "plate thickness h"),
         InputSpec("youngs_modulus", "Pa", YOUNGS_MODULUS, 1e6, 1e12, "Young's modulus E"),
@@ -122,6 +159,7 @@ class DeltaWingModel(Model):
         sim_time: float = 2.0,
         rms_fraction: float = 0.25,
         dt_factor: float = 1.0,
+        max_steps: int = DEFAULT_MAX_STEPS,
         subiteration_tol: float = 1e-6,
         max_subiterations: int = 10,
         initial_disturbance: float = 0.1,
@@ -130,29 +168,37 @@ class DeltaWingModel(Model):
         mesh: int | None = None,
         inplane: str = "modes",
     ) -> None:
-        self.root_chord = float(root_chord)
-        self.clamp_start = float(clamp_start)
-        self.clamp_end = float(clamp_end)
-        self.density = float(density)
-        self.poisson = float(poisson)
-        self.damping_ratio = float(damping_ratio)
-        self.n_out_of_plane = int(n_out_of_plane)
-        self.n_in_plane = int(n_in_plane)
-        self.n_chordwise = int(n_chordwise)
-        self.n_spanwise = int(n_spanwise)
-        self.wake_chords = float(wake_chords)
-        self.air_density = float(air_density)
-        self.angle_of_attack = float(angle_of_attack)
-        self.sim_time = float(sim_time)
-        self.rms_fraction = float(rms_fraction)
-        self.dt_factor = float(dt_factor)
-        self.subiteration_tol = float(subiteration_tol)
-        self.max_subiterations = int(max_subiterations)
-        self.initial_disturbance = float(initial_disturbance)
-        self.compute_flutter = bool(compute_flutter)
-        self.record_history = bool(record_history)
-        self.mesh = None if mesh is None else int(mesh)
-        self.inplane = str(inplane)
+        o = "options."
+        self.root_chord = as_float(root_chord, o + "root_chord", low=0.0, low_open=True)
+        self.clamp_start = as_float(clamp_start, o + "clamp_start")
+        self.clamp_end = as_float(clamp_end, o + "clamp_end")
+        self.density = as_float(density, o + "density", low=0.0, low_open=True)
+        self.poisson = as_float(poisson, o + "poisson", low=-1.0, high=0.5, low_open=True)
+        self.damping_ratio = as_float(damping_ratio, o + "damping_ratio")
+        self.n_out_of_plane = as_int(n_out_of_plane, o + "n_out_of_plane", low=1, high=MAX_MODES)
+        self.n_in_plane = as_int(n_in_plane, o + "n_in_plane", low=1, high=MAX_MODES)
+        self.n_chordwise = as_int(n_chordwise, o + "n_chordwise", low=1, high=MAX_PANELS)
+        self.n_spanwise = as_int(n_spanwise, o + "n_spanwise", low=1, high=MAX_PANELS)
+        self.wake_chords = as_float(
+            wake_chords, o + "wake_chords", low=0.0, high=100.0, low_open=True
+        )
+        self.air_density = as_float(air_density, o + "air_density")
+        self.angle_of_attack = as_float(angle_of_attack, o + "angle_of_attack")
+        self.sim_time = as_float(sim_time, o + "sim_time")
+        self.rms_fraction = as_float(rms_fraction, o + "rms_fraction")
+        self.dt_factor = as_float(
+            dt_factor, o + "dt_factor", low=0.0, high=MAX_DT_FACTOR, low_open=True
+        )
+        self.max_steps = as_int(max_steps, o + "max_steps", low=1)
+        self.subiteration_tol = as_float(subiteration_tol, o + "subiteration_tol")
+        self.max_subiterations = as_int(
+            max_subiterations, o + "max_subiterations", low=1, high=1000
+        )
+        self.initial_disturbance = as_float(initial_disturbance, o + "initial_disturbance")
+        self.compute_flutter = as_bool(compute_flutter, o + "compute_flutter")
+        self.record_history = as_bool(record_history, o + "record_history")
+        self.mesh = as_optional(mesh, as_int, o + "mesh", low=2, high=MAX_MESH)
+        self.inplane = as_choice(inplane, o + "inplane", ("modes", "full"))
         self._validate()
 
     def _validate(self) -> None:
@@ -173,6 +219,16 @@ class DeltaWingModel(Model):
                     f"options.{field_}", f"{problem}, got {getattr(self, field_)!r}", fix
                 )
         self.geometry  # noqa: B018 - validates root_chord and the clamp
+        threads_from_env()
+        # the most steps one sample takes: at the highest velocity, dt = step length / U
+        u_max = max(float(spec.upper or 0.0) for spec in self.inputs if spec.name == "velocity")
+        step_length = self.dt_factor * self.root_chord / self.n_chordwise
+        check_steps(
+            self.sim_time * u_max / step_length,
+            "options.sim_time",
+            self.max_steps,
+            f"one run at {u_max:g} m/s (sim_time * U / step length)",
+        )
 
     _CACHED = ("geometry", "plate", "vlm", "aero", "structure", "linear")
 
@@ -290,7 +346,7 @@ class DeltaWingModel(Model):
             subiteration_tol=self.subiteration_tol,
             max_subiterations=self.max_subiterations,
             record=record,
-            threads=max(1, int(os.environ.get(THREADS_ENV, "1"))),
+            threads=threads_from_env(),
         )
 
     def _evaluate(self, batch: dict[str, Array]) -> Mapping[str, Array]:

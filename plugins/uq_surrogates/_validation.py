@@ -7,6 +7,7 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from uqcore.errors import UQInputError
+from uqcore.options import as_bool, as_float, as_int, as_optional
 
 
 def check_fit_data(
@@ -37,3 +38,15 @@ def check_predict_data(estimator, X: ArrayLike) -> NDArray[np.float64]:
     """Validate prediction inputs against the fitted estimator."""
     check_is_fitted(estimator, "n_features_in_")
     return validate_data(estimator, X, reset=False, dtype=np.float64)
+
+
+def check_region_params(estimator) -> None:
+    """The parameters every two-region surrogate shares (checked before any data)."""
+    as_optional(estimator.threshold, as_float, "surrogate.threshold")
+    as_float(
+        estimator.threshold_fraction, "surrogate.threshold_fraction", low=0.0, high=1.0,
+        low_open=True,
+    )  # fmt: skip
+    as_float(estimator.anchor_weight, "surrogate.anchor_weight", low=0.0)
+    as_bool(estimator.anchor_region2, "surrogate.anchor_region2")
+    as_int(estimator.n_grid, "surrogate.n_grid", low=2, high=10_000)

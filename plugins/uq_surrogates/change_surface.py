@@ -33,11 +33,12 @@ from scipy.optimize import minimize
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import has_fit_parameter
 
-from uq_surrogates._validation import check_fit_data
+from uq_surrogates._validation import check_fit_data, check_region_params
 from uq_surrogates.change_point import search_level
 from uq_surrogates.quadratic import QuadraticResponseSurface, monomial_powers, polynomial_features
 from uq_surrogates.regions import AnchoredObjective, TwoRegionSurrogate, fallback_degree
 from uqcore.errors import UQInputError
+from uqcore.options import as_choice, as_float, as_int
 from uqcore.surrogate import Surrogate
 
 BOUNDARIES = ("power-law", "classifier")
@@ -162,7 +163,35 @@ class ChangeSurface(TwoRegionSurrogate):
         return self.side_ * (self._decision(self._coords(X)) - self.level_) > 0
 
     # -- fit ---------------------------------------------------------------------------
+    def check_params(self) -> None:
+        """The shared two-region checks, known boundary and classifier, regional models."""
+        check_region_params(self)
+        as_choice(self.boundary, "surrogate.boundary", BOUNDARIES)
+        as_choice(self.classifier, "surrogate.classifier", CLASSIFIERS)
+        as_int(self.classifier_degree, "surrogate.classifier_degree", low=1, high=10)
+        as_float(self.C, "surrogate.C", low=0.0, low_open=True)
+        names = self.region_models
+        names = [names] if isinstance(names, str) else names
+        if not isinstance(names, (list, tuple)) or not all(isinstance(n, str) for n in names):
+            raise UQInputError(
+                "surrogate.region_models",
+                f"must be a surrogate name or a list of two, got {self.region_models!r}",
+                'e.g. region_models = "quadratic"',
+            )
+        params = self.region_params
+        if params is not None and not (
+            isinstance(params, dict)
+            or (isinstance(params, (list, tuple)) and all(isinstance(p, dict) for p in params))
+        ):
+            raise UQInputError(
+                "surrogate.region_params",
+                f"must be a table or a list of two tables, got {params!r}",
+                "e.g. region_params = {degree = 2}",
+            )
+        self._region_specs()
+
     def _check_params(self, X: NDArray[np.float64]) -> None:
+        self.check_params()
         if self.boundary not in BOUNDARIES:
             raise UQInputError(
                 "surrogate.boundary",

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uq_surrogates._validation import check_fit_data, check_predict_data
-from uqcore.errors import UQInputError
+from uqcore.options import as_choice, as_float, as_int, as_optional
 from uqcore.surrogate import Surrogate
 
 KERNELS = ("rbf", "matern32", "matern52")
@@ -61,6 +61,13 @@ class GaussianProcess(Surrogate):
         self.n_restarts_optimizer = n_restarts_optimizer
         self.random_state = random_state
 
+    def check_params(self) -> None:
+        """Kernel name, a non-negative nugget, restarts 0-100, an integer or no seed."""
+        as_choice(self.kernel, "surrogate.kernel", KERNELS)
+        as_float(self.nugget, "surrogate.nugget", low=0.0)
+        as_int(self.n_restarts_optimizer, "surrogate.n_restarts_optimizer", low=0, high=100)
+        as_optional(self.random_state, as_int, "surrogate.random_state", low=0)
+
     def n_coefficients(self, n_features: int) -> int:
         """Two points: a GP needs at least a pair to estimate a length scale."""
         return 2
@@ -82,12 +89,7 @@ class GaussianProcess(Surrogate):
 
     def fit(self, X: ArrayLike, y: ArrayLike) -> GaussianProcess:
         """Optimize the kernel hyperparameters by maximum marginal likelihood."""
-        if self.kernel not in KERNELS:
-            raise UQInputError(
-                "surrogate.kernel",
-                f"unknown kernel {self.kernel!r}",
-                f"use one of {', '.join(KERNELS)}",
-            )
+        self.check_params()
         X, y = check_fit_data(self, X, y)
         self.center_ = X.mean(axis=0)
         scale = X.std(axis=0)

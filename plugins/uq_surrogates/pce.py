@@ -31,10 +31,13 @@ from sklearn.base import clone
 from uq_surrogates._validation import check_fit_data, check_predict_data
 from uq_surrogates.quadratic import monomial_powers, ols_cross_validation
 from uqcore.errors import UQInputError
+from uqcore.options import as_float, as_int, as_optional
 from uqcore.params import parse_parameter
 from uqcore.surrogate import Surrogate
 
 METHODS = ("regression", "projection")
+#: Highest polynomial degree (the basis grows as comb(d + degree, degree)).
+MAX_DEGREE = 30
 SPARSE = (None, "lars", "omp")
 _BLOCK = 16_384  # rows per block when evaluating the basis
 
@@ -287,6 +290,22 @@ class PolynomialChaos(Surrogate):
         return np.where(log, np.exp(np.where(log, G, 0.0)), G), w, state
 
     # -- fit / predict -----------------------------------------------------------------
+    def check_params(self) -> None:
+        """Degree 0-30, a known method and sparse solver, q_norm in (0, 1], distributions."""
+        as_int(self.degree, "surrogate.degree", low=0, high=MAX_DEGREE)
+        as_float(self.q_norm, "surrogate.q_norm", low=0.0, high=1.0, low_open=True)
+        as_optional(self.quadrature_order, as_int, "surrogate.quadrature_order", low=0, high=50)
+        if self.distributions is not None and not (
+            isinstance(self.distributions, (list, tuple))
+            and all(isinstance(d, dict) for d in self.distributions)
+        ):
+            raise UQInputError(
+                "surrogate.distributions",
+                f"must be a list of tables, got {self.distributions!r}",
+                "give one {distribution = ..., mean = ..., std = ...} per input, or leave it out",
+            )
+        self._check_params()
+
     def _check_params(self) -> None:
         if self.method not in METHODS:
             raise UQInputError(
@@ -303,7 +322,7 @@ class PolynomialChaos(Surrogate):
 
     def fit(self, X: ArrayLike, y: ArrayLike) -> PolynomialChaos:
         """Fit the coefficients by regression or projection; moments follow analytically."""
-        self._check_params()
+        self.check_params()
         X, y = check_fit_data(self, X, y)
         d = X.shape[1]
         self.indices_ = total_degree_indices(d, int(self.degree), float(self.q_norm))

@@ -19,6 +19,7 @@ from sklearn.utils.validation import _check_sample_weight
 
 from uq_surrogates._validation import check_fit_data, check_predict_data
 from uqcore.errors import UQInputError
+from uqcore.options import as_int
 from uqcore.surrogate import Surrogate
 
 
@@ -108,6 +109,10 @@ class QuadraticResponseSurface(Surrogate):
     def __init__(self, degree: int = 2) -> None:
         self.degree = degree
 
+    def check_params(self) -> None:
+        """``degree``: an integer from 0 to 10."""
+        as_int(self.degree, "surrogate.degree", low=0, high=10)
+
     def n_coefficients(self, n_features: int) -> int:
         """``comb(n + degree, degree)``: 3 in 1-D, 6 in 2-D for the quadratic."""
         return comb(n_features + self.degree, self.degree)
@@ -116,8 +121,7 @@ class QuadraticResponseSurface(Surrogate):
         self, X: ArrayLike, y: ArrayLike, sample_weight: ArrayLike | None = None
     ) -> QuadraticResponseSurface:
         """Least-squares fit; ``sample_weight`` weights the squared residuals."""
-        if not isinstance(self.degree, (int, np.integer)) or self.degree < 0:
-            raise UQInputError("surrogate.degree", f"must be an integer >= 0, got {self.degree!r}")
+        self.check_params()
         X, y = check_fit_data(self, X, y)
         w = (
             None

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uq_surrogates._validation import check_fit_data
+from uq_surrogates._validation import check_fit_data, check_region_params
 from uq_surrogates.change_point import search_level
 from uq_surrogates.quadratic import QuadraticResponseSurface
 from uq_surrogates.regions import AnchoredObjective, TwoRegionSurrogate
@@ -74,6 +74,10 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         self.anchor_region2 = anchor_region2
         self.n_grid = n_grid
 
+    def check_params(self) -> None:
+        """Finite threshold, fraction in (0, 1), non-negative anchor weight, a grid size."""
+        check_region_params(self)
+
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics: 6 in 1-D, 12 in 2-D (the paper used 8 and 15 points)."""
         return (n_features + 1) * (n_features + 2)
@@ -120,6 +124,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
     # -- fit ---------------------------------------------------------------------------
     def fit(self, X: ArrayLike, y: ArrayLike) -> TwoRegionQuadratic:
         """Fit the threshold split, the boundary and the two regional quadratics."""
+        self.check_params()
         X, y = check_fit_data(self, X, y)
         d = X.shape[1]
         if d > 2:

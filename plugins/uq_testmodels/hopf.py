@@ -36,6 +36,7 @@ from scipy.special import roots_legendre
 
 from uqcore.errors import UQInputError
 from uqcore.model import InputSpec, Model, OutputSpec
+from uqcore.options import DEFAULT_MAX_STEPS, as_float, as_int, check_steps
 from uqcore.params import RandomParameter
 
 VARIANTS = ("supercritical", "subcritical")
@@ -154,7 +155,12 @@ class HopfOscillator(Model):
         Initial amplitude ``x(0)`` (``y(0) = 0``); selects the branch in the hysteresis loop.
     t_end, dt
         Time span and RK4 step (s); ``t_end / dt`` is rounded to whole steps.
+    max_steps
+        Most RK4 steps one run may take (``t_end / dt``); more is refused when the model
+        is built, so a mistyped ``t_end`` or ``dt`` cannot run for ever.
     """
+
+    non_result_options: ClassVar[tuple[str, ...]] = ("max_steps",)
 
     name: ClassVar[str] = "hopf"
     inputs = (
@@ -175,7 +181,9 @@ class HopfOscillator(Model):
         r0: float = 0.05,
         t_end: float = 20.0,
         dt: float = 0.005,
+        max_steps: int = DEFAULT_MAX_STEPS,
     ) -> None:
+        f = "model.hopf."
         if variant not in VARIANTS:
             raise UQInputError(
                 "model.hopf.variant", f"unknown variant {variant!r}", "use " + " or ".join(VARIANTS)
@@ -191,12 +199,11 @@ class HopfOscillator(Model):
             "dt": dt,
         }
         for field, value in positives.items():
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise UQInputError(f"model.hopf.{field}", f"must be a number, got {value!r}")
-            if not np.isfinite(value) or value <= 0:
-                raise UQInputError(f"model.hopf.{field}", f"must be positive, got {value!r}")
+            as_float(value, f + field, low=0.0, low_open=True)
+        self.max_steps = as_int(max_steps, f + "max_steps", low=1)
         if dt > t_end / 4:
             raise UQInputError("model.hopf.dt", f"{dt} is too large for t_end = {t_end}")
+        check_steps(t_end / dt, f + "t_end", self.max_steps, "one run (t_end / dt)")
         self.variant = variant
         self.onset_velocity = float(onset_velocity)
         self.thickness_ref = float(thickness_ref)

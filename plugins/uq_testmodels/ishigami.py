@@ -26,8 +26,8 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from uqcore.errors import UQInputError
 from uqcore.model import InputSpec, Model, OutputSpec
+from uqcore.options import as_float
 
 
 class Ishigami(Model):
@@ -47,13 +47,8 @@ class Ishigami(Model):
     outputs = (OutputSpec("y", "1", "sin x1 + a sin^2 x2 + b x3^4 sin x1"),)
 
     def __init__(self, a: float = 7.0, b: float = 0.1) -> None:
-        for field, value in (("a", a), ("b", b)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise UQInputError(f"model.ishigami.{field}", f"must be a number, got {value!r}")
-            if not np.isfinite(value):
-                raise UQInputError(f"model.ishigami.{field}", "must be finite")
-        self.a = float(a)
-        self.b = float(b)
+        self.a = as_float(a, "model.ishigami.a")
+        self.b = as_float(b, "model.ishigami.b")
 
     def _evaluate(self, batch: dict[str, NDArray[np.float64]]) -> Mapping[str, NDArray]:
         s1 = np.sin(batch["x1"])

@@ -30,17 +30,22 @@ from scipy.special import roots_legendre
 
 from uqcore.errors import UQInputError
 from uqcore.model import InputSpec, Model, OutputSpec
+from uqcore.options import as_float, as_int
 from uqcore.params import RandomParameter
 
 SMALL_BRANCH = 0.01
+
+
+#: Most inputs the model may have (its options build one input per dimension).
+MAX_DIM = 64
 
 
 def _positive_list(values: Sequence[float] | None, d: int, default: float, field: str) -> list:
     if values is None:
         return [default] * d
     try:
-        out = [float(v) for v in values]
-    except (TypeError, ValueError):
+        out = [as_float(v, field) for v in values]
+    except (TypeError, UQInputError):
         raise UQInputError(
             field, "must be a list of numbers", f"give {d} positive numbers"
         ) from None
@@ -81,13 +86,9 @@ class Jump(Model):
         means: Sequence[float] | None = None,
         height: float = 1.0,
     ) -> None:
-        if isinstance(dim, bool) or int(dim) != dim or dim < 2:
-            raise UQInputError("model.jump.dim", f"must be an integer >= 2, got {dim!r}")
-        dim = int(dim)
-        if isinstance(a, bool) or not np.isfinite(a) or a <= 0:
-            raise UQInputError("model.jump.a", f"must be positive, got {a!r}", "e.g. a = 1.0")
-        if isinstance(height, bool) or not np.isfinite(height):
-            raise UQInputError("model.jump.height", f"must be a finite number, got {height!r}")
+        dim = as_int(dim, "model.jump.dim", low=2, high=MAX_DIM)
+        a = as_float(a, "model.jump.a", low=0.0, low_open=True)
+        height = as_float(height, "model.jump.height")
         self.dim = dim
         self.a = float(a)
         self.exponents = _positive_list(exponents, dim, 1.0, "model.jump.exponents")
