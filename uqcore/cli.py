@@ -80,21 +80,12 @@ def _assignments(items: list[str] | None, flag: str) -> dict[str, Any]:
 
 def _numbers(items: list[str] | None, flag: str) -> dict[str, Any]:
     """``NAME=1.5`` or ``NAME=1,2,3`` (a list) for --set and --fixed."""
-    from uqcore.study.config import split_assignment
+    from uqcore.study.config import parse_numbers, split_assignment
 
     out: dict[str, Any] = {}
     for item in items or []:
         key, value = split_assignment(item, flag)
-        parts = [p for p in value.strip("[]").split(",") if p.strip()]
-        try:
-            numbers = [float(p) for p in parts]
-        except ValueError:
-            raise UQInputError(
-                f"{flag} {key}", f"not a number: {value!r}", "give NAME=VALUE"
-            ) from None
-        if not numbers:
-            raise UQInputError(f"{flag} {key}", "no value", "give NAME=VALUE")
-        out[key] = numbers if len(numbers) > 1 or "," in value else numbers[0]
+        out[key] = parse_numbers(value, f"{flag} {key}")
     return out
 
 
@@ -407,7 +398,7 @@ def sample(
     """Draw a design in physical units and write it as CSV."""
     import uqcore
     from uqcore.params import parse_parameter
-    from uqcore.study.config import split_assignment
+    from uqcore.study.config import MAX_SAMPLES, MAX_SEED, split_assignment
 
     if not random:
         raise UQInputError("--random", "missing", "give --random NAME=normal:MEAN:STD")
@@ -415,6 +406,10 @@ def sample(
     s = uqcore.load_sampler(sampler, **_assignments(param, "--param"))
     if n is None and s.design_size(len(params)) is None:
         raise UQInputError("-n", "missing", "give the number of points with -n N")
+    if n is not None and not 1 <= n <= MAX_SAMPLES:
+        raise UQInputError("-n", f"{n:.3g} points is out of range", f"give 1 to {MAX_SAMPLES:g}")
+    if not 0 <= seed <= MAX_SEED:
+        raise UQInputError("--seed", f"{seed} is not a seed", "give an integer from 0 to 2**63 - 1")
     x = np.asarray(s.sample(params, n, seed), dtype=float)
     lines = [",".join(p.name for p in params)]
     lines += [",".join(repr(float(v)) for v in row) for row in x]

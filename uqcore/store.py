@@ -16,11 +16,13 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import sqlite3
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -164,7 +166,7 @@ class EvaluationStore:
                     chunk,
                 )
                 for key, outputs, failure, seconds in rows:
-                    found[key] = StoredEvaluation(json.loads(outputs), failure, float(seconds))
+                    found[key] = decode_row(self.path, key, outputs, failure, seconds)
         except sqlite3.DatabaseError as exc:
             self._damaged(exc)
         return found
@@ -209,6 +211,38 @@ class EvaluationStore:
                 )
         except sqlite3.DatabaseError as exc:
             self._damaged(exc)
+
+
+def decode_row(path: Path, key: str, outputs: Any, failure: Any, seconds: Any) -> StoredEvaluation:
+    """A stored row as a :class:`StoredEvaluation`; a damaged row is a one-line error.
+
+    Outputs must be a JSON table of numbers, the failure None or text, the seconds a finite
+    non-negative number (SQLite keeps whatever was written, text in a REAL column too).
+    """
+
+    def damaged(what: str) -> UQInputError:
+        return UQInputError(
+            "--resume",
+            f"the stored evaluation {str(key)[:16]} in {path} is damaged ({what})",
+            "the store is left as it is; run into another --out to start afresh",
+        )
+
+    try:
+        values = json.loads(outputs) if isinstance(outputs, str) else None
+    except (json.JSONDecodeError, RecursionError):
+        values = None
+    if not isinstance(values, dict) or not all(
+        isinstance(k, str) and isinstance(v, (int, float)) and not isinstance(v, bool)
+        for k, v in values.items()
+    ):
+        raise damaged("its outputs are not a table of numbers")
+    if failure is not None and not isinstance(failure, str):
+        raise damaged("its failure reason is not text")
+    if isinstance(seconds, bool) or not isinstance(seconds, (int, float)):
+        raise damaged(f"its seconds are {seconds!r}, not a number")
+    if not math.isfinite(seconds) or seconds < 0:
+        raise damaged(f"its seconds are {seconds!r}")
+    return StoredEvaluation({k: float(v) for k, v in values.items()}, failure, float(seconds))
 
 
 class _Transaction:

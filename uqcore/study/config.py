@@ -18,17 +18,28 @@ import difflib
 import hashlib
 import itertools
 import json
+import math
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from uqcore.errors import UQInputError
+from uqcore.errors import UnknownPluginError, UQInputError
 from uqcore.params import RandomParameter, parse_parameter
+from uqcore.study.naming import check_component
 from uqcore.study.stats import DEFAULT_QUANTILES
 
 EXECUTORS = ("serial", "process", "dask")
+
+#: Most points of one design or Monte Carlo sample (``monte_carlo.size``, ``design.size``,
+#: ``uq sample -n``): 10**8 points of 10 inputs are 8 GB of doubles; more is a typo.
+MAX_SAMPLES = 10**8
+#: Seeds are what numpy's generators accept: 0 <= seed < 2**63.
+MAX_SEED = 2**63 - 1
+#: Most histogram bins, workers and samples per model call.
+MAX_BINS = 10_000
+MAX_WORKERS = 4096
 
 _TOP_KEYS = (
     "study",
@@ -241,7 +252,13 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     """Read a TOML file; a missing or malformed file is a :class:`UQInputError`."""
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise UQInputError(
+            "study",
+            f"{path.name} is not UTF-8 text (byte {exc.start})",
+            "save the study file as UTF-8",
+        ) from None
     except FileNotFoundError:
         raise UQInputError("study", f"file {str(path)!r} not found", "check the path") from None
     except OSError as exc:
@@ -261,6 +278,37 @@ def parse_value(text: str) -> Any:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+
+
+def parse_numbers(text: str, field: str) -> float | list[float]:
+    """``1.5`` -> 1.5; ``1,2,3`` or ``[1, 2, 3]`` -> a list; finite numbers only.
+
+    Empty entries (``27,,28``), unbalanced brackets (``[27``) and non-finite values are a
+    :class:`UQInputError` on ``field``, never silently dropped.
+    """
+    body = text.strip()
+    bracketed = body.startswith("[") or body.endswith("]")
+    if bracketed:
+        if not (body.startswith("[") and body.endswith("]")):
+            raise UQInputError(field, f"unbalanced brackets in {text!r}", "write V or V1,V2,...")
+        body = body[1:-1]
+    parts = body.split(",")
+    if body.strip() == "" or any(not p.strip() for p in parts):
+        raise UQInputError(field, f"empty value in {text!r}", "write V or V1,V2,...")
+    numbers = []
+    for part in parts:
+        try:
+            value = float(part)
+        except ValueError:
+            raise UQInputError(
+                field, f"not a number: {part.strip()!r}", "write V or V1,V2,..."
+            ) from None
+        if not math.isfinite(value):
+            raise UQInputError(
+                field, f"must be finite, got {part.strip()!r}", "give finite numbers"
+            )
+        numbers.append(value)
+    return numbers if len(numbers) > 1 or bracketed or "," in body else numbers[0]
 
 
 def split_assignment(item: str, field: str) -> tuple[str, str]:
@@ -318,6 +366,7 @@ def parse_study(raw: Mapping[str, Any]) -> StudyConfig:
         _str(model["name"], "model.name"), dict(_table(model, "options", "model"))
     )
     name = _str(study.get("name", model_cfg.name), "study.name")
+    check_component(name, "study.name")  # it names the default output directory
     description = _str(study.get("description", ""), "study.description")
 
     random_tbl = _table(raw, "random")
@@ -330,6 +379,7 @@ def parse_study(raw: Mapping[str, Any]) -> StudyConfig:
     fixed: dict[str, float] = {}
     sweep: dict[str, tuple[float, ...]] = {}
     for key, value in _table(raw, "fixed").items():
+        check_component(key, f"fixed.{key}")  # swept names become part of case labels
         if key in random_tbl:
             raise UQInputError(
                 f"fixed.{key}", "is also a random parameter", "make it random or fixed, not both"
@@ -361,6 +411,7 @@ def parse_study(raw: Mapping[str, Any]) -> StudyConfig:
         )
     outputs = _parse_outputs(_table(raw, "outputs"))
     run = _parse_run(_table(raw, "run"))
+    _check_surrogate_params(surrogates, design, len(random))
     return StudyConfig(
         name=name,
         description=description,
@@ -384,8 +435,8 @@ def _parse_design(tbl: dict[str, Any], where: str = "design") -> DesignConfig:
     size = tbl.get("size")
     return DesignConfig(
         sampler=_str(tbl["sampler"], f"{where}.sampler"),
-        size=None if size is None else _positive_int(size, f"{where}.size"),
-        seed=_int(tbl.get("seed", 0), f"{where}.seed"),
+        size=None if size is None else _positive_int(size, f"{where}.size", MAX_SAMPLES),
+        seed=_seed(tbl.get("seed", 0), f"{where}.seed"),
         params=dict(_table(tbl, "params", where)),
     )
 
@@ -407,12 +458,15 @@ def _parse_surrogates(value: Any) -> tuple[SurrogateConfig, ...]:
             raise UQInputError(f"{where}.name", "missing", "name a registered surrogate")
         name = _str(tbl["name"], f"{where}.name")
         label = _str(tbl.get("label", name), f"{where}.label")
+        check_component(label, f"{where}.label")  # it becomes part of file names
         if label == "full":
             raise UQInputError(f"{where}.label", "'full' is reserved", "choose another label")
         cv = tbl.get("cross_validation", "loo")
         if cv is False:
             cv = "none"
-        if isinstance(cv, bool) or not (cv in ("loo", "none") or (isinstance(cv, int) and cv >= 2)):
+        if isinstance(cv, bool) or not (
+            cv in ("loo", "none") or (isinstance(cv, int) and 2 <= cv <= MAX_SAMPLES)
+        ):
             raise UQInputError(
                 f"{where}.cross_validation", f"got {cv!r}", 'use "loo", "none" or a fold count >= 2'
             )
@@ -431,7 +485,7 @@ def _parse_surrogates(value: Any) -> tuple[SurrogateConfig, ...]:
 
 def _parse_monte_carlo(tbl: dict[str, Any]) -> MonteCarloConfig:
     _check_keys(tbl, ("size", "sampler", "seed", "params", "reference"), "monte_carlo")
-    size = _positive_int(tbl.get("size", MonteCarloConfig.size), "monte_carlo.size")
+    size = _positive_int(tbl.get("size", MonteCarloConfig.size), "monte_carlo.size", MAX_SAMPLES)
     ref = tbl.get("reference", False)
     if ref is True:
         reference = size
@@ -448,7 +502,7 @@ def _parse_monte_carlo(tbl: dict[str, Any]) -> MonteCarloConfig:
     return MonteCarloConfig(
         size=size,
         sampler=_str(tbl.get("sampler", "boxmuller"), "monte_carlo.sampler"),
-        seed=_int(tbl.get("seed", 0), "monte_carlo.seed"),
+        seed=_seed(tbl.get("seed", 0), "monte_carlo.seed"),
         params=dict(_table(tbl, "params", "monte_carlo")),
         reference=reference,
     )
@@ -464,12 +518,14 @@ def _parse_outputs(tbl: dict[str, Any]) -> OutputsConfig:
             names = [names]
         if not isinstance(names, list) or not names:
             raise UQInputError("outputs.names", "must be a non-empty list of output names")
-        names = tuple(_str(n, "outputs.names") for n in names)
+        names = tuple(check_component(_str(n, "outputs.names"), "outputs.names") for n in names)
     levels_raw = tbl.get("levels", [])
     levels: dict[str, tuple[float, ...]] | tuple[float, ...]
     if isinstance(levels_raw, dict):
         levels = {
-            k: tuple(_number(v, f"outputs.levels.{k}") for v in _as_list(lv))
+            check_component(k, f"outputs.levels.{k}"): tuple(
+                _number(v, f"outputs.levels.{k}") for v in _as_list(lv)
+            )
             for k, lv in levels_raw.items()
         }
     else:
@@ -487,7 +543,7 @@ def _parse_outputs(tbl: dict[str, Any]) -> OutputsConfig:
         names=names,
         levels=levels,
         quantiles=quantiles,
-        bins=_positive_int(tbl.get("bins", 40), "outputs.bins"),
+        bins=_positive_int(tbl.get("bins", 40), "outputs.bins", MAX_BINS),
         confidence=confidence,
         deterministic=_bool(tbl.get("deterministic", True), "outputs.deterministic"),
     )
@@ -515,9 +571,9 @@ def _parse_run(tbl: dict[str, Any]) -> RunConfig:
         executor = "dask"
     return RunConfig(
         executor=executor,
-        workers=None if workers is None else _positive_int(workers, "run.workers"),
+        workers=None if workers is None else _positive_int(workers, "run.workers", MAX_WORKERS),
         scheduler=scheduler,
-        batch_size=_positive_int(tbl.get("batch_size", 32), "run.batch_size"),
+        batch_size=_positive_int(tbl.get("batch_size", 32), "run.batch_size", MAX_SAMPLES),
         figures=_bool(tbl.get("figures", True), "run.figures"),
     )
 
@@ -562,7 +618,13 @@ def _bool(value: Any, where: str) -> bool:
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise UQInputError(where, f"must be a number, got {value!r}")
-    return float(value)
+    try:
+        value = float(value)
+    except OverflowError:
+        raise UQInputError(where, "is too large", "give a finite number") from None
+    if not math.isfinite(value):
+        raise UQInputError(where, f"must be finite, got {value!r}", "give a finite number")
+    return value
 
 
 def _int(value: Any, where: str) -> int:
@@ -571,11 +633,63 @@ def _int(value: Any, where: str) -> int:
     return value
 
 
-def _positive_int(value: Any, where: str) -> int:
+def _positive_int(value: Any, where: str, high: int | None = None) -> int:
     value = _int(value, where)
     if value < 1:
         raise UQInputError(where, f"must be positive, got {value}", "give an integer >= 1")
+    if high is not None and value > high:
+        raise UQInputError(
+            where, f"{value:.3g} is more than the bound {high:g}", f"give at most {high:g}"
+        )
     return value
+
+
+def _seed(value: Any, where: str) -> int:
+    value = _int(value, where)
+    if not 0 <= value <= MAX_SEED:
+        raise UQInputError(where, f"{value} is not a seed", "give an integer from 0 to 2**63 - 1")
+    return value
+
+
+def _check_surrogate_params(
+    surrogates: Sequence[SurrogateConfig], design: DesignConfig | None, d: int
+) -> None:
+    """Construct each surrogate and check its parameters, before any computing: an
+    unknown surrogate, an unknown or mistyped parameter, or more cross-validation folds
+    than training points is a one-line error here, not an end-of-run warning."""
+    from uqcore.plugins import create
+
+    for cfg in surrogates:
+        where = f"surrogate.{cfg.label}"
+        try:
+            create("surrogate", cfg.name, dict(cfg.params)).check_params()
+        except UnknownPluginError as exc:
+            raise UnknownPluginError(where, exc.problem, exc.fix) from None
+        except UQInputError as exc:
+            param = exc.field.rsplit(".", 1)[-1] if "." in exc.field else exc.field
+            raise UQInputError(f"{where}.params.{param}", exc.problem, exc.fix) from None
+        folds = cfg.cross_validation
+        n_points = _design_points(cfg.design or design, d)
+        if isinstance(folds, int) and n_points is not None and folds > n_points:
+            raise UQInputError(
+                f"{where}.cross_validation",
+                f"{folds} folds for a design of {n_points} points",
+                f'use at most {n_points} folds, or "loo"',
+            )
+
+
+def _design_points(design: DesignConfig | None, d: int) -> int | None:
+    """The number of training points of ``design`` (None when it cannot be told yet)."""
+    if design is None:
+        return None
+    if design.size is not None:
+        return design.size
+    from uqcore.plugins import create
+
+    try:
+        return create("sampler", design.sampler, dict(design.params)).design_size(d)
+    except (UQInputError, TypeError, ValueError):  # the runner reports these
+        return None
 
 
 # -- a small TOML writer for study dicts ---------------------------------------------------
