@@ -36,6 +36,7 @@ nav:
       - Command line: cli.md
       - Plugins: plugins.md
       - Library API: api.md
+      - Reliability: reliability.md
   - The delta-wing model:
       - Overview: model.md
       - Structure: structure.md
