@@ -204,7 +204,7 @@ CLI = [
         "nosuch",
     ),  # fmt: skip
     ("sample-typo", ["sample", "lsh", "--random", "a=uniform:0:1", "-n", "4"], "sampler"),
-    ("report-missing", ["report", "/nonexistent/dir"], "DIR"),
+    ("report-missing", ["report", "/nonexistent/dir"], "/nonexistent/dir/results.json"),
 ]
 
 TOML = [
@@ -369,23 +369,23 @@ ENV = [
 ]
 
 STORE = [
-    ("row-bad-json", "UPDATE evaluations SET outputs = '{bad' WHERE rowid = 1", "--resume"),
-    ("row-null-outputs", "UPDATE evaluations SET outputs = 'null' WHERE rowid = 1", "--resume"),
-    ("row-list-outputs", "UPDATE evaluations SET outputs = '[1, 2]' WHERE rowid = 1", "--resume"),
+    ("row-bad-json", "UPDATE evaluations SET outputs = '{bad' WHERE rowid = 1", "evaluations.sqlite"),
+    ("row-null-outputs", "UPDATE evaluations SET outputs = 'null' WHERE rowid = 1", "evaluations.sqlite"),
+    ("row-list-outputs", "UPDATE evaluations SET outputs = '[1, 2]' WHERE rowid = 1", "evaluations.sqlite"),
     ("row-text-output", """UPDATE evaluations SET outputs = '{"y": "abc"}' WHERE rowid = 1""",
-     "--resume"),
+     "evaluations.sqlite"),
     ("row-bool-output", """UPDATE evaluations SET outputs = '{"y": true}' WHERE rowid = 1""",
-     "--resume"),
+     "evaluations.sqlite"),
     ("row-deep-json", "UPDATE evaluations SET outputs = '" + "[" * 100000 + "' WHERE rowid = 1",
-     "--resume"),
-    ("row-blob-outputs", "UPDATE evaluations SET outputs = x'ff00' WHERE rowid = 1", "--resume"),
-    ("row-text-seconds", "UPDATE evaluations SET seconds = 'abc' WHERE rowid = 1", "--resume"),
-    ("row-negative-seconds", "UPDATE evaluations SET seconds = -1 WHERE rowid = 1", "--resume"),
-    ("row-blob-failure", "UPDATE evaluations SET failure = x'ff' WHERE rowid = 1", "--resume"),
+     "evaluations.sqlite"),
+    ("row-blob-outputs", "UPDATE evaluations SET outputs = x'ff00' WHERE rowid = 1", "evaluations.sqlite"),
+    ("row-text-seconds", "UPDATE evaluations SET seconds = 'abc' WHERE rowid = 1", "evaluations.sqlite"),
+    ("row-negative-seconds", "UPDATE evaluations SET seconds = -1 WHERE rowid = 1", "evaluations.sqlite"),
+    ("row-blob-failure", "UPDATE evaluations SET failure = x'ff' WHERE rowid = 1", "evaluations.sqlite"),
     ("meta-other-study", "UPDATE meta SET value = 'x' WHERE key = 'study_hash'", "--resume"),
-    ("meta-schema", "UPDATE meta SET value = '999' WHERE key = 'schema_version'", "--resume"),
-    ("no-meta-table", "DROP TABLE meta", "--resume"),
-    ("no-evaluations-table", "DROP TABLE evaluations", "--resume"),
+    ("meta-schema", "UPDATE meta SET value = '999' WHERE key = 'schema_version'", "evaluations.sqlite"),
+    ("no-meta-table", "DROP TABLE meta", "evaluations.sqlite"),
+    ("no-evaluations-table", "DROP TABLE evaluations", "evaluations.sqlite"),
 ]  # fmt: skip
 
 STORE_FILES = [
@@ -406,7 +406,7 @@ CASES: list[tuple[str, str, object, str]] = [
     *[(f"option:{m}:{o}", "option", (m, o), needle) for m, o, needle in OPTIONS],
     *[(f"env:{k}={v}", "env", (k, v), k) for k, v in ENV],
     *[(f"store:{i}", "store", sql, needle) for i, sql, needle in STORE],
-    *[(f"store-file:{i}", "store-file", data, "--resume") for i, data in STORE_FILES],
+    *[(f"store-file:{i}", "store-file", data, "evaluations.sqlite") for i, data in STORE_FILES],
     *[(f"surrogate:{n}", "surrogate", n, "surrogate") for n in _surrogate_corpus()],
 ]
 
