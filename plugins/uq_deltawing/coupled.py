@@ -41,6 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uq_deltawing import soa_kernel
+from uq_deltawing.soa_kernel import TILE
 from uqcore.errors import UQInputError
 
 Array = NDArray[np.float64]
@@ -131,7 +132,7 @@ def cubic_force(cubic_flat: Array, q: Array) -> Array:
     b, n = q.shape
     q2 = (q[:, :, None] * q[:, None, :]).reshape(b, n * n)
     q3 = (q2[:, :, None] * q[:, None, :]).reshape(b, n * n * n)
-    return q3 @ cubic_flat
+    return _rows_dot(q3, cubic_flat)
 
 
 def compact_cubic(cubic: Array) -> tuple[NDArray[np.int64], Array]:
@@ -173,34 +174,45 @@ class NullAero:
 
 # -- the aerodynamic recursion in "one product per step" form ------------------------------
 class _StepAero:
-    """An aerodynamic recursion written so one step is one matrix product.
+    """An aerodynamic recursion written so one step is one matrix product per tile.
 
-    Per step, with the stored history ``H_k`` (b, p) of each sample,
-    ``P = H_k @ M`` (b, p_new + r) and then
+    Samples are held in tiles of ``TILE`` columns (``(n_tiles, rows, TILE)`` arrays); per
+    step and tile, with the stored history ``H_k`` (p, TILE), ``P = M^T H_k``
+    (p_new + r, TILE) and then
 
-        new_k        = P[:, :p_new] + u_k @ Bn^T     (what enters the history)
-        y_free_{k+1} = P[:, p_new:] + new_k @ Cy^T + u_k @ Cu^T
-        y_{k+1}      = y_free_{k+1} + u_{k+1} @ D^T
+        new_k        = P[:p_new] + Bn u_k               (what enters the history)
+        y_free_{k+1} = P[p_new:] + Cy new_k + Cu u_k
+        y_{k+1}      = y_free_{k+1} + D u_{k+1}
 
+    Every product has the same shape whatever the batch, so a sample's arithmetic does not
+    depend on the batch it runs in (BLAS picks its blocking, and so its rounding, by shape).
     Two realizations: a delay line of shed trailing-edge circulations (the vortex lattice,
     a ring buffer so nothing is copied) and a dense state ``x`` (any (A, B, C, D)).
     """
 
-    M: Array
+    MT: Array  # (p_new + r, p)
     Bn: Array
     Cy: Array
     Cu: Array
     D: Array
     p_new: int
 
-    def history(self, nb: int) -> Array:
+    def history(self, n_tiles: int) -> Array:
+        """(n_tiles, p, TILE) history of the first ``n_tiles`` tiles (a view)."""
         raise NotImplementedError
 
-    def commit(self, new: Array, nb: int) -> None:
+    def commit(self, new: Array, n_tiles: int) -> None:
+        """Enter ``new`` (n_tiles, p_new, TILE) as the newest history entry."""
         raise NotImplementedError
 
-    def zero_rows(self, rows: NDArray[np.intp]) -> None:
+    def zero_samples(self, idx: NDArray[np.intp]) -> None:
+        """Clear the history of the samples ``idx`` (failed samples)."""
         raise NotImplementedError
+
+    def product(self, n_tiles: int, out: Array) -> None:
+        """``out[:n_tiles] = M^T H_k`` tile by tile (fixed (p_new + r, p) @ (p, TILE))."""
+        if self.MT.shape[1]:
+            np.matmul(self.MT, self.history(n_tiles), out=out[:n_tiles])
 
 
 class _DelayLineAero(_StepAero):
@@ -209,10 +221,11 @@ class _DelayLineAero(_StepAero):
     Uses its matrices ``t_u, t_delay, c_u, c_delay, d_u``:
     ``g_k = T_u u_k - sum_d T_d g_{k-d}``, ``y_k = sum_d C_d g_{k-d} + D_u u_k + C_u u_{k-1}``.
     The wake part of ``y_{k+1}`` is ``C_1 g_k + sum_{d<L} C_{d+1} g_{k-d}``, so both come
-    from the window of step k in one product.
+    from the window of step k in one product. The ring buffer holds each entry twice
+    (blocks ``pos`` and ``pos + L``), so the window is one contiguous block of rows.
     """
 
-    def __init__(self, rec: Any, batch: int) -> None:
+    def __init__(self, rec: Any, n_tiles: int) -> None:
         t_delay = np.asarray(rec.t_delay, dtype=float)  # (L, ns, ns)
         c_delay = np.asarray(rec.c_delay, dtype=float)  # (L, r, ns)
         L, ns, _ = t_delay.shape
@@ -222,60 +235,59 @@ class _DelayLineAero(_StepAero):
         c_shift = np.zeros_like(c_delay)
         c_shift[: L - 1] = c_delay[1:]  # coefficient of g_{k-d} in y_{k+1}, d = 1..L
         c_win = c_shift[::-1].transpose(0, 2, 1).reshape(L * ns, r)
-        self.M = np.ascontiguousarray(np.hstack([t_win, c_win]))
+        self.MT = np.ascontiguousarray(np.hstack([t_win, c_win]).T)
         self.Bn = np.ascontiguousarray(rec.t_u, dtype=float)
         self.Cy = np.ascontiguousarray(c_delay[0])
         self.Cu = np.ascontiguousarray(rec.c_u, dtype=float)
         self.D = np.ascontiguousarray(rec.d_u, dtype=float)
         self.p_new = ns
         self.L, self.ns = L, ns
-        self.buf = np.zeros((batch, 2 * L, ns))
-        self.pos = L - 1  # window = buf[:, pos + 1 : pos + 1 + L]
+        self.buf = np.zeros((n_tiles, 2 * L * ns, TILE))
+        self.pos = L - 1  # window = blocks pos + 1 .. pos + L
 
-    def history(self, nb: int) -> Array:
-        lo = self.pos + 1
-        return self.buf[:nb, lo : lo + self.L].reshape(nb, self.L * self.ns)
+    def history(self, n_tiles: int) -> Array:
+        lo = (self.pos + 1) * self.ns
+        return self.buf[:n_tiles, lo : lo + self.L * self.ns]
 
-    def commit(self, new: Array, nb: int) -> None:
+    def commit(self, new: Array, n_tiles: int) -> None:
         self.pos = (self.pos + 1) % self.L
-        self.buf[:nb, self.pos] = new
-        self.buf[:nb, self.pos + self.L] = new
+        a, b = self.pos * self.ns, (self.pos + self.L) * self.ns
+        self.buf[:n_tiles, a : a + self.ns] = new[:n_tiles]
+        self.buf[:n_tiles, b : b + self.ns] = new[:n_tiles]
 
-    def zero_rows(self, rows: NDArray[np.intp]) -> None:
-        self.buf[rows] = 0.0
+    def zero_samples(self, idx: NDArray[np.intp]) -> None:
+        self.buf[idx // TILE, :, idx % TILE] = 0.0
 
 
 class _DenseAero(_StepAero):
     """Any recursion given by its dense (A, B, C, D); the state is x itself."""
 
-    def __init__(self, A: Array, B: Array, C: Array, D: Array, batch: int) -> None:
+    def __init__(self, A: Array, B: Array, C: Array, D: Array, n_tiles: int) -> None:
         A, B, C, D = (np.asarray(a, dtype=float) for a in (A, B, C, D))
         nx = A.shape[0]
-        self.M = (
-            np.ascontiguousarray(np.hstack([A.T, (C @ A).T])) if nx else np.zeros((0, C.shape[0]))
-        )
+        self.MT = np.ascontiguousarray(np.vstack([A, C @ A])) if nx else np.zeros((C.shape[0], 0))
         self.Bn = np.ascontiguousarray(B)
         self.Cy = np.zeros((C.shape[0], nx))
         self.Cu = np.ascontiguousarray(C @ B) if nx else np.zeros_like(D)
         self.D = np.ascontiguousarray(D)
         self.p_new = nx
-        self.x = np.zeros((batch, nx))
+        self.x = np.zeros((n_tiles, nx, TILE))
 
-    def history(self, nb: int) -> Array:
-        return self.x[:nb]
+    def history(self, n_tiles: int) -> Array:
+        return self.x[:n_tiles]
 
-    def commit(self, new: Array, nb: int) -> None:
-        self.x[:nb] = new
+    def commit(self, new: Array, n_tiles: int) -> None:
+        self.x[:n_tiles] = new[:n_tiles]
 
-    def zero_rows(self, rows: NDArray[np.intp]) -> None:
-        self.x[rows] = 0.0
+    def zero_samples(self, idx: NDArray[np.intp]) -> None:
+        self.x[idx // TILE, :, idx % TILE] = 0.0
 
 
-def step_form(aero: Any, batch: int) -> _StepAero:
+def step_form(aero: Any, n_tiles: int) -> _StepAero:
     """The one-product-per-step form of an aerodynamic recursion (see :class:`_StepAero`)."""
     if all(hasattr(aero, a) for a in ("t_delay", "c_delay", "t_u", "c_u", "d_u")):
-        return _DelayLineAero(aero, batch)
-    return _DenseAero(*aero.dense(), batch)
+        return _DelayLineAero(aero, n_tiles)
+    return _DenseAero(*aero.dense(), n_tiles)
 
 
 # -- the compiled per-step kernel ----------------------------------------------------------
@@ -340,6 +352,7 @@ def _step_kernel(
     base = np.empty(n2)
     used = 0
     for b in range(nb):
+        t_b, l_b = b // TILE, b % TILE
         S = nsub[b]
         j0 = k * S  # structural step index at aerodynamic step k
         ij = j0 % 4
@@ -349,13 +362,13 @@ def _step_kernel(
             u[1 + i] = h[b] * zh[ij, b, i]
             u[1 + n + i] = hU[b] * zh[ij, b, n + i]
         for j in range(pn):
-            acc = P[b, j]
+            acc = P[t_b, j, l_b]
             for jj in range(m):
                 acc += Bn[j, jj] * u[jj]
             newv[j] = acc
-            new_out[b, j] = acc
+            new_out[t_b, j, l_b] = acc
         for o in range(r):
-            acc = P[b, pn + o]
+            acc = P[t_b, pn + o, l_b]
             for j in range(Cy.shape[1]):
                 acc += Cy[o, j] * newv[j]
             for jj in range(m):
@@ -517,32 +530,34 @@ def _step_kernel(
 
 
 def _time_loop(
-    sa, P, new, steps, n_max_steps, zh, fh, p_prev, c_prev, nsub, dt, h, hU, g, kl, cl, s2,
+    sa, steps, n_max_steps, zh, fh, p_prev, c_prev, nsub, dt, h, hU, g, kl, cl, s2,
     fscale, alpha, tri, coef, tol, max_sub_it, tip_shape, t_start, limit, sum2, count,
     peak, first_max, last_max, n_max, prev_v, failed, fail_t, z_end, record, q_hist,
     tip_hist,
 ):  # fmt: skip
-    """The step loop of :func:`march`: one product and one kernel call per step."""
+    """The step loop of :func:`march` with the scalar kernel: per step, the tiled wake
+    product and one kernel call."""
+    n_tiles = zh.shape[1] // TILE
+    P = np.zeros((n_tiles, sa.MT.shape[0], TILE))
+    new = np.zeros((n_tiles, sa.p_new, TILE))
     max_sub = 0
     n_failed = 0
-    has_history = sa.M.shape[0] > 0
     for k in range(n_max_steps):
         nb = int(np.count_nonzero(steps > k))
-        Pk = P[:nb]
-        if has_history:
-            np.matmul(sa.history(nb), sa.M, out=Pk)
+        nt = -(-nb // TILE)
+        sa.product(nt, P)
         used = _step_kernel(
-            k, nb, Pk, sa.Bn, sa.Cy, sa.Cu, sa.D, new, zh, fh,
+            k, nb, P, sa.Bn, sa.Cy, sa.Cu, sa.D, new, zh, fh,
             p_prev, c_prev, nsub, dt, h, hU, g, kl, cl, s2, fscale, alpha, tri, coef,
             tol, max_sub_it, tip_shape, t_start, limit, steps, sum2, count, peak,
             first_max, last_max, n_max, prev_v, failed, fail_t, z_end, record, q_hist,
             tip_hist,
         )  # fmt: skip
         max_sub = max(max_sub, used)
-        sa.commit(new[:nb], nb)
+        sa.commit(new, nt)
         nf = int(np.count_nonzero(failed[:nb]))
         if nf != n_failed:  # rare: clear the aerodynamic history of newly failed samples
-            sa.zero_rows(np.flatnonzero(failed))
+            sa.zero_samples(np.flatnonzero(failed))
             n_failed = nf
     return max_sub
 
@@ -555,10 +570,11 @@ def _time_loop_soa(
 ):  # fmt: skip
     """The step loop with the structure-of-arrays kernel (:mod:`uq_deltawing.soa_kernel`).
 
-    State arrays are ``(component, sample)``; the product is taken transposed,
+    State arrays are ``(component, sample)``; the wake product is taken per tile,
     ``P^T = M^T H^T``, so that its rows are contiguous over samples.
     """
     b = steps.shape[0]
+    n_tiles = b // TILE
     Dm = np.ascontiguousarray(sa.D)
     gh = np.ascontiguousarray(g * h)  # hoisted per-sample factors of the feed-through
     ghU = np.ascontiguousarray(g * hU)
@@ -566,22 +582,14 @@ def _time_loop_soa(
     clT = np.ascontiguousarray(cl.T)
     hs = np.ascontiguousarray(dt / nsub)
     smax = int(nsub.max()) if b else 0
-    MT = np.ascontiguousarray(sa.M.T)
-    rt, pn = MT.shape[0], sa.p_new
-    pt_buf = np.zeros(rt * b)
-    new_buf = np.zeros(pn * b)
+    PT = np.zeros((n_tiles, sa.MT.shape[0], TILE))
+    new = np.zeros((n_tiles, sa.p_new, TILE))
     max_sub = 0
     n_failed = 0
-    has_history = MT.shape[1] > 0
-    nb_prev = -1
     for k in range(n_max_steps):
         nb = int(np.count_nonzero(steps > k))
-        if nb != nb_prev:
-            PT = pt_buf[: rt * nb].reshape(rt, nb)
-            new = new_buf[: pn * nb].reshape(pn, nb)
-            nb_prev = nb
-        if has_history:
-            np.matmul(MT, sa.history(nb).T, out=PT)
+        nt = -(-nb // TILE)
+        sa.product(nt, PT)
         used = soa_kernel.step(
             k, nb, PT, sa.Bn, sa.Cy, sa.Cu, Dm, alpha, new, zh, fh, p_prev, c_prev,
             nsub, smax, hs, dt, h, hU, gh, ghU, klT, clT, s2, fscale, tri, coef, tol,
@@ -589,10 +597,10 @@ def _time_loop_soa(
             last_max, n_max, prev_v, failed, fail_t, z_end, record, q_hist, tip_hist, g,
         )  # fmt: skip
         max_sub = max(max_sub, used)
-        sa.commit(new.T, nb)
+        sa.commit(new, nt)
         nf = int(np.count_nonzero(failed[:nb]))
         if nf != n_failed:  # rare: clear the aerodynamic history of newly failed samples
-            sa.zero_rows(np.flatnonzero(failed))
+            sa.zero_samples(np.flatnonzero(failed))
             n_failed = nf
     return max_sub
 
@@ -750,6 +758,19 @@ def _merge(parts: list[tuple[NDArray[np.intp], MarchResult]], b: int) -> MarchRe
     return out
 
 
+def _rows_dot(a: Array, B: Array) -> Array:
+    """``a @ B`` for (b, k) @ (k, m) (or (k,)), summed in a fixed order per row.
+
+    BLAS picks its blocking, and so its rounding, by the batch size; this does not, so a
+    sample's value never depends on the batch it is in.
+    """
+    B2 = B[:, None] if B.ndim == 1 else B
+    out = a[:, :1] * B2[0]
+    for i in range(1, a.shape[1]):
+        out = out + a[:, i : i + 1] * B2[i]
+    return out[:, 0] if B.ndim == 1 else out
+
+
 def _march_chunk(
     structure: Structure,
     aero: Any,
@@ -771,20 +792,30 @@ def _march_chunk(
     omega_dt_max: float,
     kernel: str = "soa",
 ) -> MarchResult:
-    """:func:`march` for one chunk of samples."""
+    """:func:`march` for one chunk of samples.
+
+    The chunk is padded to whole tiles with samples of zero steps (never run), so every
+    per-step product and kernel loop has the same shape whatever the batch.
+    """
     omega = np.asarray(structure.omega, dtype=float)
     n = omega.shape[0]
     zeta = float(structure.damping_ratio)
     tri, coef = compact_cubic(structure.cubic)
     tip_shape = np.ascontiguousarray(structure.tip_shape, dtype=float)
 
-    s_in = np.atleast_1d(np.asarray(scale, dtype=float))
-    b = s_in.shape[0]
-    h_in = np.broadcast_to(np.asarray(thickness, dtype=float), (b,))
-    U_in = np.broadcast_to(np.asarray(velocity, dtype=float), (b,))
-    g_in = np.broadcast_to(np.asarray(force_factor, dtype=float), (b,))
+    s_real = np.atleast_1d(np.asarray(scale, dtype=float))
+    b_real = s_real.shape[0]
+    b = -(-b_real // TILE) * TILE
+    pad = (0, b - b_real)
+
+    def padded(a: Any) -> Array:
+        return np.pad(np.broadcast_to(np.asarray(a, dtype=float), (b_real,)), pad, mode="edge")
+
+    s_in = padded(s_real)
+    h_in, U_in, g_in = padded(thickness), padded(velocity), padded(force_factor)
     dt_in = step_length / U_in
     steps_in = np.ceil(sim_time / dt_in - 1e-9).astype(np.int64)
+    steps_in[b_real:] = 0  # padding: never runs
     t_start = (1.0 - rms_fraction) * sim_time * (1.0 - 1e-12)
 
     order = np.argsort(-steps_in, kind="stable")
@@ -803,11 +834,12 @@ def _march_chunk(
 
     z = np.zeros((b, 2 * n))
     if q0 is not None:
-        z[:, :n] = np.asarray(q0, dtype=float)[order]
+        z[:b_real, :n] = np.asarray(q0, dtype=float)
     if qd0 is not None:
-        z[:, n:] = np.asarray(qd0, dtype=float)[order]
+        z[:b_real, n:] = np.asarray(qd0, dtype=float)
+    z = z[order]
 
-    sa = step_form(aero, b)
+    sa = step_form(aero, b // TILE)
     alpha = float(angle_of_attack)
     n_max_steps = int(steps[0]) if b else 0
 
@@ -823,19 +855,19 @@ def _march_chunk(
     first_max = np.zeros(b)
     last_max = np.zeros(b)
     n_max = np.zeros(b, dtype=np.int64)
-    prev_v = z[:, n:] @ tip_shape
+    prev_v = _rows_dot(z[:, n:], tip_shape)
     failed = np.zeros(b, dtype=bool)
     fail_t = np.zeros(b)
     if record:
         q_hist = np.full((n_max_steps + 1, b, n), np.nan)
         tip_hist = np.full((n_max_steps + 1, b), np.nan)
         q_hist[0] = z[:, :n]
-        tip_hist[0] = z[:, :n] @ tip_shape
+        tip_hist[0] = _rows_dot(z[:, :n], tip_shape)
     else:
         q_hist = np.zeros((1, 1, n))
         tip_hist = np.zeros((1, 1))
     if 0.0 >= t_start:  # the initial state is in the window only when rms_fraction == 1
-        tip0 = z[:, :n] @ tip_shape
+        tip0 = _rows_dot(z[:, :n], tip_shape)
         sum2 += tip0**2
         count += 1.0
         peak[:] = np.abs(tip0)
@@ -845,7 +877,7 @@ def _march_chunk(
     u0[:, 0] = alpha
     u0[:, 1 : 1 + n] = h[:, None] * z[:, :n]
     u0[:, 1 + n :] = hU[:, None] * z[:, n:]
-    y0 = u0 @ sa.D.T
+    y0 = _rows_dot(u0, sa.D.T)
     acc0 = (
         g[:, None] * y0
         - cl * z[:, n:]
@@ -865,10 +897,8 @@ def _march_chunk(
             failed, fail_t, z_end, record, q_hist, tip_hist,
         )  # fmt: skip
     else:
-        P = np.zeros((b, sa.M.shape[1]))
-        new = np.zeros((b, sa.p_new))
         max_sub = _time_loop(
-            sa, P, new, steps, n_max_steps, zh, fh, p_prev, c_prev, nsub, dt, h, hU, g, kl,
+            sa, steps, n_max_steps, zh, fh, p_prev, c_prev, nsub, dt, h, hU, g, kl,
             cl, s2, fscale, alpha, tri, coef, float(subiteration_tol),
             int(max_subiterations), tip_shape, t_start, float(divergence_limit), sum2,
             count, peak, first_max, last_max, n_max, prev_v, failed, fail_t, z_end, record,
@@ -881,6 +911,7 @@ def _march_chunk(
         freq = np.where(n_max >= 2, (n_max - 1) / np.where(span > 0, span, 1.0), 0.0)
     inv = np.empty_like(order)
     inv[order] = np.arange(b)
+    inv = inv[:b_real]  # the real samples, in the order given
     failures = {
         int(
             order[i]
@@ -891,8 +922,8 @@ def _march_chunk(
         rms_tip=rms[inv],
         peak_tip=peak[inv],
         lco_frequency_hz=freq[inv],
-        n_steps=steps_in.copy(),
-        dt=dt_in.copy(),
+        n_steps=steps_in[:b_real].copy(),
+        dt=dt_in[:b_real].copy(),
         failures=failures,
         max_subiterations_used=max_sub,
         final_state=z_end[inv],

@@ -105,8 +105,11 @@ def step(
 ):  # fmt: skip
     """Advance samples 0..nb-1 from aerodynamic step k to k+1 (layout ``(component, b)``).
 
-    ``PT`` (p_new + r, b): the wake product of step k; ``new_out`` (p_new, b) receives the
-    new history entries; ``zh``, ``fh``: 4-tuples of (2n, b) arrays, newest first.
+    ``PT`` (n_tiles, p_new + r, TILE): the wake product of step k per tile; ``new_out``
+    (n_tiles, p_new, TILE) receives the new history entries; ``zh``, ``fh``: 4-tuples of
+    (2n, b) arrays, newest first, ``b`` a whole number of tiles. Every loop over samples
+    runs over whole tiles (samples past ``nb`` are computed and discarded, or masked), so
+    the compiled code a sample goes through does not depend on the batch.
     Returns the largest number of corrector subiterations used.
     """
     n = kl.shape[0]
@@ -116,10 +119,12 @@ def step(
     pn = Bn.shape[0]
     Dq = Dm[:, 1 : 1 + n]
     Dv = Dm[:, 1 + n :]
-    # separate allocations, so the compiler can tell them apart (vectorization)
-    u = np.empty((n2, nb))  # rows hold u[1:]; u[0] = alpha
-    f0 = np.empty((n, nb))
     T = TILE
+    n_tiles = (nb + T - 1) // T
+    nbp = n_tiles * T
+    # separate allocations, so the compiler can tell them apart (vectorization)
+    u = np.empty((n2, nbp))  # rows hold u[1:]; u[0] = alpha
+    f0 = np.empty((n, nbp))
     f = np.empty((n2, T))
     force = np.empty((n, T))
     force_old = np.empty((n, T))
@@ -140,31 +145,33 @@ def step(
     done = np.empty(T, dtype=np.bool_)
     # -- aerodynamics: input of step k, new history entry, wake part of y_{k+1}
     for i in range(n):
-        for b in range(nb):
+        for b in range(nbp):
             u[i, b] = h[b] * zh[0][i, b]
             u[n + i, b] = hU[b] * zh[0][n + i, b]
-    for j in range(pn):
-        c0 = Bn[j, 0] * alpha
-        for b in range(nb):
-            new_out[j, b] = PT[j, b] + c0
-        for jj in range(m - 1):
-            c = Bn[j, 1 + jj]
-            for b in range(nb):
-                new_out[j, b] += c * u[jj, b]
-    for o in range(r):
-        c0 = Cu[o, 0] * alpha + Dm[o, 0] * alpha
-        for b in range(nb):
-            f0[o, b] = PT[pn + o, b] + c0
-        for j in range(Cy.shape[1]):
-            c = Cy[o, j]
-            for b in range(nb):
-                f0[o, b] += c * new_out[j, b]
-        for jj in range(m - 1):
-            c = Cu[o, 1 + jj]
-            for b in range(nb):
-                f0[o, b] += c * u[jj, b]
-        for b in range(nb):
-            f0[o, b] *= g[b]
+    for t in range(n_tiles):
+        lo = t * T
+        for j in range(pn):
+            c0 = Bn[j, 0] * alpha
+            for l in range(T):
+                new_out[t, j, l] = PT[t, j, l] + c0
+            for jj in range(m - 1):
+                c = Bn[j, 1 + jj]
+                for l in range(T):
+                    new_out[t, j, l] += c * u[jj, lo + l]
+        for o in range(r):
+            c0 = Cu[o, 0] * alpha + Dm[o, 0] * alpha
+            for l in range(T):
+                f0[o, lo + l] = PT[t, pn + o, l] + c0
+            for j in range(Cy.shape[1]):
+                c = Cy[o, j]
+                for l in range(T):
+                    f0[o, lo + l] += c * new_out[t, j, l]
+            for jj in range(m - 1):
+                c = Cu[o, 1 + jj]
+                for l in range(T):
+                    f0[o, lo + l] += c * u[jj, lo + l]
+            for l in range(T):
+                f0[o, lo + l] *= g[lo + l]
     used = 0
     # tile-local copies: rows of constant length T, which the compiler can tell apart
     Z0 = np.empty((n2, T))
@@ -189,33 +196,31 @@ def step(
     for lo in range(0, nb, T):
         L = min(nb, lo + T) - lo
         for l in range(T):
-            if l < L:
-                b = lo + l
-                NS[l] = 0 if failed[b] else nsub[b]
-                HS[l] = hs[b]
-                GH[l] = gh[b]
-                GHU[l] = ghU[b]
-                S2[l] = s2[b]
-                FS[l] = fscale[b]
-            else:  # padding: never active
-                NS[l] = 0
-        _gather(G0, f0, lo, L)
-        _gather(KL, kl, lo, L)
-        _gather(CL, cl, lo, L)
-        _gather(Z0, zh[0], lo, L)
-        _gather(Z1, zh[1], lo, L)
-        _gather(Z2, zh[2], lo, L)
-        _gather(Z3, zh[3], lo, L)
-        _gather(F0, fh[0], lo, L)
-        _gather(F1, fh[1], lo, L)
-        _gather(F2, fh[2], lo, L)
-        _gather(F3, fh[3], lo, L)
-        _gather(PP, p_prev, lo, L)
-        _gather(CP, c_prev, lo, L)
+            b = lo + l
+            # samples past nb (finished, or padding) take part masked out, never active
+            NS[l] = 0 if (l >= L or failed[b]) else nsub[b]
+            HS[l] = hs[b]
+            GH[l] = gh[b]
+            GHU[l] = ghU[b]
+            S2[l] = s2[b]
+            FS[l] = fscale[b]
+        _gather(G0, f0, lo, T)
+        _gather(KL, kl, lo, T)
+        _gather(CL, cl, lo, T)
+        _gather(Z0, zh[0], lo, T)
+        _gather(Z1, zh[1], lo, T)
+        _gather(Z2, zh[2], lo, T)
+        _gather(Z3, zh[3], lo, T)
+        _gather(F0, fh[0], lo, T)
+        _gather(F1, fh[1], lo, T)
+        _gather(F2, fh[2], lo, T)
+        _gather(F3, fh[3], lo, T)
+        _gather(PP, p_prev, lo, T)
+        _gather(CP, c_prev, lo, T)
         for sub in range(smax):
             n_rk = 0
             n_ham = 0
-            for b in range(L):
+            for b in range(T):
                 js = k * NS[b] + sub
                 a = sub < NS[b]
                 act[b] = a
@@ -229,19 +234,19 @@ def step(
                 continue
             if n_rk > 0:  # RK4 starter (each sample's first three structural steps)
                 for i in range(n2):
-                    for b in range(L):
+                    for b in range(T):
                         zs[i, b] = Z0[i, b] + 0.5 * HS[b] * F0[i, b]
-                _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k1, force, tmp, 0, L)
+                _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k1, force, tmp, 0, T)
                 for i in range(n2):
-                    for b in range(L):
+                    for b in range(T):
                         zs[i, b] = Z0[i, b] + 0.5 * HS[b] * k1[i, b]
-                _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k2, force, tmp, 0, L)
+                _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k2, force, tmp, 0, T)
                 for i in range(n2):
-                    for b in range(L):
+                    for b in range(T):
                         zs[i, b] = Z0[i, b] + HS[b] * k2[i, b]
-                _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k3, force, tmp, 0, L)
+                _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k3, force, tmp, 0, T)
                 for i in range(n2):
-                    for b in range(L):
+                    for b in range(T):
                         v = Z0[i, b] + (HS[b] / 6.0) * (
                             F0[i, b] + 2.0 * k1[i, b] + 2.0 * k2[i, b] + k3[i, b]
                         )
@@ -251,7 +256,7 @@ def step(
                         CP[i, b] = v if rk else CP[i, b]
             if n_ham > 0:  # Hamming: predictor, modifier, iterated corrector, final value
                 for i in range(n2):
-                    for b in range(L):
+                    for b in range(T):
                         p = Z3[i, b] + (4.0 / 3.0) * HS[b] * (
                             2.0 * F0[i, b] - F1[i, b] + 2.0 * F2[i, b]
                         )
@@ -261,55 +266,55 @@ def step(
                         base[i, b] = 0.125 * (
                             9.0 * Z0[i, b] - Z2[i, b] + 3.0 * HS[b] * (2.0 * F0[i, b] - F1[i, b])
                         )
-                _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force_old, tmp, 0, L)
+                _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force_old, tmp, 0, T)
                 for i in range(n2):
-                    for b in range(L):
+                    for b in range(T):
                         zc[i, b] = base[i, b] + 0.375 * HS[b] * f[i, b]
                 n_open = 0
-                for b in range(L):
+                for b in range(T):
                     done[b] = not ham[b]
                     if ham[b]:
                         n_open += 1
                 it = 0
                 while it < max_sub and n_open > 0:
                     it += 1
-                    _deriv(zc, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, 0, L)
-                    for b in range(L):
+                    _deriv(zc, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, 0, T)
+                    for b in range(T):
                         ch[b] = 0.0
                         sz[b] = FS[b]
                     for o in range(n):
-                        for b in range(L):
+                        for b in range(T):
                             ch[b] = max(ch[b], abs(force[o, b] - force_old[o, b]))
                             sz[b] = max(sz[b], abs(force[o, b]))
                             force_old[o, b] = force_old[o, b] if done[b] else force[o, b]
                     for i in range(n2):
-                        for b in range(L):
+                        for b in range(T):
                             v = base[i, b] + 0.375 * HS[b] * f[i, b]
                             zc[i, b] = zc[i, b] if done[b] else v
                     n_open = 0
-                    for b in range(L):
+                    for b in range(T):
                         done[b] = done[b] or not ch[b] > tol * sz[b]
                         if not done[b]:
                             n_open += 1
                 if it > used:
                     used = it
                 for i in range(n2):
-                    for b in range(L):
+                    for b in range(T):
                         v = zc[i, b] + (9.0 / 121.0) * (pz[i, b] - zc[i, b])
                         hb = ham[b]
                         zn[i, b] = v if hb else zn[i, b]
                         PP[i, b] = pz[i, b] if hb else PP[i, b]
                         CP[i, b] = zc[i, b] if hb else CP[i, b]
             # shift the history of the active samples; store the new state and derivative
-            _deriv(zn, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, 0, L)
-            _shift(Z3, Z2, act, 0, L)
-            _shift(Z2, Z1, act, 0, L)
-            _shift(Z1, Z0, act, 0, L)
-            _shift(Z0, zn, act, 0, L)
-            _shift(F3, F2, act, 0, L)
-            _shift(F2, F1, act, 0, L)
-            _shift(F1, F0, act, 0, L)
-            _shift(F0, f, act, 0, L)
+            _deriv(zn, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, 0, T)
+            _shift(Z3, Z2, act, 0, T)
+            _shift(Z2, Z1, act, 0, T)
+            _shift(Z1, Z0, act, 0, T)
+            _shift(Z0, zn, act, 0, T)
+            _shift(F3, F2, act, 0, T)
+            _shift(F2, F1, act, 0, T)
+            _shift(F1, F0, act, 0, T)
+            _shift(F0, f, act, 0, T)
         _scatter(zh[0], Z0, lo, L)
         _scatter(zh[1], Z1, lo, L)
         _scatter(zh[2], Z2, lo, L)

@@ -147,13 +147,17 @@ def test_one_product_step_form_reproduces_the_vlm_recursion(form):
     for k in range(steps):
         ref.append(rec.output(state, u[k]))
         state = rec.advance(state, u[k])
-    sa = coupled.step_form(rec, b) if form == "delay" else coupled._DenseAero(*rec.dense(), b)
+    sa = coupled.step_form(rec, 1) if form == "delay" else coupled._DenseAero(*rec.dense(), 1)
+    P = np.zeros((1, sa.MT.shape[0], coupled.TILE))  # one tile; samples are its columns
     got = [u[0] @ sa.D.T]
     for k in range(steps - 1):
-        P = sa.history(b) @ sa.M
-        new = P[:, : sa.p_new] + u[k] @ sa.Bn.T
-        yfree = P[:, sa.p_new :] + new @ sa.Cy.T + u[k] @ sa.Cu.T
-        sa.commit(new, b)
+        sa.product(1, P)
+        Pb = P[0, :, :b].T
+        new = Pb[:, : sa.p_new] + u[k] @ sa.Bn.T
+        yfree = Pb[:, sa.p_new :] + new @ sa.Cy.T + u[k] @ sa.Cu.T
+        tile = np.zeros((1, sa.p_new, coupled.TILE))
+        tile[0, :, :b] = new.T
+        sa.commit(tile, 1)
         got.append(yfree + u[k + 1] @ sa.D.T)
     np.testing.assert_allclose(np.array(got), np.array(ref), rtol=1e-10, atol=1e-12)
 
