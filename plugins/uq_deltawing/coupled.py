@@ -19,13 +19,17 @@ step, with the final structural state of the step.
 Batching: the step length in metres is fixed by the lattice, so ``dt = step_length / U``
 differs per sample while the aerodynamic recursion per step does not. Samples are sorted
 by step count; at step k the still-running samples are a prefix of the sorted batch. Per
-step, one matrix-matrix product over that prefix advances the aerodynamic state (the wake
-history of every sample times the influence matrices), and one compiled kernel (numba)
-does the structural work: by default :mod:`uq_deltawing.soa_kernel`, vectorized across
-samples in tiles of 64 (``kernel="soa"``), or the per-sample scalar loop below
-(``kernel="scalar"``, kept for comparison). Each sample's arithmetic is independent of the
-others, so its result does not depend on the batch it ran in; a sample whose response
-blows up is zeroed, frozen and reported in ``failures``.
+step, one fixed-shape matrix product per tile of 64 samples advances the aerodynamic
+state (:mod:`uq_deltawing.aero_step`), and one compiled kernel (numba) does the
+structural work: by default :mod:`uq_deltawing.simd_kernel`, vectorized across the
+samples of a tile (``kernel="simd"``), or its reference, the per-sample loop of
+:mod:`uq_deltawing.scalar_kernel` (``kernel="scalar"``). Each sample's arithmetic is
+independent of the others and goes through the same code whatever the batch, so its
+result is bit-identical whatever batch, chunk or thread it ran in; a sample whose
+response blows up is zeroed, frozen and reported in ``failures``.
+
+This module is the march driver: it prepares a chunk, runs the step loop and collects
+the outputs.
 """
 
 from __future__ import annotations
@@ -34,15 +38,27 @@ import contextlib
 import itertools
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from uq_deltawing import soa_kernel
-from uq_deltawing.soa_kernel import TILE
+from uq_deltawing import scalar_kernel, simd_kernel
+from uq_deltawing.aero_step import NullAero, StepAero, step_form
+from uq_deltawing.kernel_common import TILE, Coupling, Samples, Window
 from uqcore.errors import UQInputError
+
+__all__ = [
+    "DIVERGENCE_LIMIT",
+    "KERNELS",
+    "OMEGA_DT_MAX",
+    "MarchResult",
+    "NullAero",
+    "Structure",
+    "compact_cubic",
+    "cubic_force",
+    "march",
+]
 
 Array = NDArray[np.float64]
 
@@ -70,18 +86,6 @@ OMEGA_DT_MAX = 0.5
 #: |qb| (deflection over thickness) beyond which a sample is declared diverged. The von
 #: Karman plate is meaningless long before (w = 1000 h).
 DIVERGENCE_LIMIT = 1.0e3
-
-
-class AeroRecursion(Protocol):
-    """The reduced discrete-time aerodynamics (see ``docs/dev/deltawing-interfaces.md``)."""
-
-    def initial_state(self, batch: int) -> Any: ...
-
-    def output(self, state: Any, u: Array) -> Array: ...
-
-    def advance(self, state: Any, u: Array) -> Any: ...
-
-    def dense(self) -> tuple[Array, Array, Array, Array]: ...
 
 
 @dataclass(frozen=True)
@@ -151,463 +155,36 @@ def compact_cubic(cubic: Array) -> tuple[NDArray[np.int64], Array]:
     return np.array(triples, dtype=np.int64), coef
 
 
-class NullAero:
-    """Aerodynamics switched off: zero force (energy checks, structure-only runs)."""
-
-    def __init__(self, n_outputs: int, n_inputs: int) -> None:
-        self.n_outputs = n_outputs
-        self.n_inputs = n_inputs
-
-    def initial_state(self, batch: int) -> Array:
-        return np.zeros((batch, 0))
-
-    def output(self, state: Array, u: Array) -> Array:
-        return np.zeros((u.shape[0], self.n_outputs))
-
-    def advance(self, state: Array, u: Array) -> Array:
-        return state
-
-    def dense(self) -> tuple[Array, Array, Array, Array]:
-        r, m = self.n_outputs, self.n_inputs
-        return np.zeros((0, 0)), np.zeros((0, m)), np.zeros((r, 0)), np.zeros((r, m))
-
-
-# -- the aerodynamic recursion in "one product per step" form ------------------------------
-class _StepAero:
-    """An aerodynamic recursion written so one step is one matrix product per tile.
-
-    Samples are held in tiles of ``TILE`` columns (``(n_tiles, rows, TILE)`` arrays); per
-    step and tile, with the stored history ``H_k`` (p, TILE), ``P = M^T H_k``
-    (p_new + r, TILE) and then
-
-        new_k        = P[:p_new] + Bn u_k               (what enters the history)
-        y_free_{k+1} = P[p_new:] + Cy new_k + Cu u_k
-        y_{k+1}      = y_free_{k+1} + D u_{k+1}
-
-    Every product has the same shape whatever the batch, so a sample's arithmetic does not
-    depend on the batch it runs in (BLAS picks its blocking, and so its rounding, by shape).
-    Two realizations: a delay line of shed trailing-edge circulations (the vortex lattice,
-    a ring buffer so nothing is copied) and a dense state ``x`` (any (A, B, C, D)).
-    """
-
-    MT: Array  # (p_new + r, p)
-    Bn: Array
-    Cy: Array
-    Cu: Array
-    D: Array
-    p_new: int
-
-    def history(self, n_tiles: int) -> Array:
-        """(n_tiles, p, TILE) history of the first ``n_tiles`` tiles (a view)."""
-        raise NotImplementedError
-
-    def commit(self, new: Array, n_tiles: int) -> None:
-        """Enter ``new`` (n_tiles, p_new, TILE) as the newest history entry."""
-        raise NotImplementedError
-
-    def zero_samples(self, idx: NDArray[np.intp]) -> None:
-        """Clear the history of the samples ``idx`` (failed samples)."""
-        raise NotImplementedError
-
-    def product(self, n_tiles: int, out: Array) -> None:
-        """``out[:n_tiles] = M^T H_k`` tile by tile (fixed (p_new + r, p) @ (p, TILE))."""
-        if self.MT.shape[1]:
-            np.matmul(self.MT, self.history(n_tiles), out=out[:n_tiles])
-
-
-class _DelayLineAero(_StepAero):
-    """Adapter of :class:`uq_deltawing.vlm.AeroRecursion` (delay-line form).
-
-    Uses its matrices ``t_u, t_delay, c_u, c_delay, d_u``:
-    ``g_k = T_u u_k - sum_d T_d g_{k-d}``, ``y_k = sum_d C_d g_{k-d} + D_u u_k + C_u u_{k-1}``.
-    The wake part of ``y_{k+1}`` is ``C_1 g_k + sum_{d<L} C_{d+1} g_{k-d}``, so both come
-    from the window of step k in one product. The ring buffer holds each entry twice
-    (blocks ``pos`` and ``pos + L``), so the window is one contiguous block of rows.
-    """
-
-    def __init__(self, rec: Any, n_tiles: int) -> None:
-        t_delay = np.asarray(rec.t_delay, dtype=float)  # (L, ns, ns)
-        c_delay = np.asarray(rec.c_delay, dtype=float)  # (L, r, ns)
-        L, ns, _ = t_delay.shape
-        r = c_delay.shape[1]
-        # window oldest first: block i holds delay L - i
-        t_win = -t_delay[::-1].transpose(0, 2, 1).reshape(L * ns, ns)
-        c_shift = np.zeros_like(c_delay)
-        c_shift[: L - 1] = c_delay[1:]  # coefficient of g_{k-d} in y_{k+1}, d = 1..L
-        c_win = c_shift[::-1].transpose(0, 2, 1).reshape(L * ns, r)
-        self.MT = np.ascontiguousarray(np.hstack([t_win, c_win]).T)
-        self.Bn = np.ascontiguousarray(rec.t_u, dtype=float)
-        self.Cy = np.ascontiguousarray(c_delay[0])
-        self.Cu = np.ascontiguousarray(rec.c_u, dtype=float)
-        self.D = np.ascontiguousarray(rec.d_u, dtype=float)
-        self.p_new = ns
-        self.L, self.ns = L, ns
-        self.buf = np.zeros((n_tiles, 2 * L * ns, TILE))
-        self.pos = L - 1  # window = blocks pos + 1 .. pos + L
-
-    def history(self, n_tiles: int) -> Array:
-        lo = (self.pos + 1) * self.ns
-        return self.buf[:n_tiles, lo : lo + self.L * self.ns]
-
-    def commit(self, new: Array, n_tiles: int) -> None:
-        self.pos = (self.pos + 1) % self.L
-        a, b = self.pos * self.ns, (self.pos + self.L) * self.ns
-        self.buf[:n_tiles, a : a + self.ns] = new[:n_tiles]
-        self.buf[:n_tiles, b : b + self.ns] = new[:n_tiles]
-
-    def zero_samples(self, idx: NDArray[np.intp]) -> None:
-        self.buf[idx // TILE, :, idx % TILE] = 0.0
-
-
-class _DenseAero(_StepAero):
-    """Any recursion given by its dense (A, B, C, D); the state is x itself."""
-
-    def __init__(self, A: Array, B: Array, C: Array, D: Array, n_tiles: int) -> None:
-        A, B, C, D = (np.asarray(a, dtype=float) for a in (A, B, C, D))
-        nx = A.shape[0]
-        self.MT = np.ascontiguousarray(np.vstack([A, C @ A])) if nx else np.zeros((C.shape[0], 0))
-        self.Bn = np.ascontiguousarray(B)
-        self.Cy = np.zeros((C.shape[0], nx))
-        self.Cu = np.ascontiguousarray(C @ B) if nx else np.zeros_like(D)
-        self.D = np.ascontiguousarray(D)
-        self.p_new = nx
-        self.x = np.zeros((n_tiles, nx, TILE))
-
-    def history(self, n_tiles: int) -> Array:
-        return self.x[:n_tiles]
-
-    def commit(self, new: Array, n_tiles: int) -> None:
-        self.x[:n_tiles] = new[:n_tiles]
-
-    def zero_samples(self, idx: NDArray[np.intp]) -> None:
-        self.x[idx // TILE, :, idx % TILE] = 0.0
-
-
-def step_form(aero: Any, n_tiles: int) -> _StepAero:
-    """The one-product-per-step form of an aerodynamic recursion (see :class:`_StepAero`)."""
-    if all(hasattr(aero, a) for a in ("t_delay", "c_delay", "t_u", "c_u", "d_u")):
-        return _DelayLineAero(aero, n_tiles)
-    return _DenseAero(*aero.dense(), n_tiles)
-
-
-# -- the compiled per-step kernel ----------------------------------------------------------
-#: LLVM fast-math flags without "no NaN / no inf", so the divergence guard still sees NaN.
-_FAST = {"contract", "reassoc", "arcp", "nsz"}
-
-
-@numba.njit(cache=True, fastmath=_FAST, inline="always", error_model="numpy")
-def _deriv(z, yfree, Dm, alpha, h, hU, g, kl, cl, s2, tri, coef, u, out_f, out_force):
-    """Derivative ``[qd, acc]`` and force ``g y`` of one sample at ``z = [q, qd]``."""
-    n = kl.shape[0]
-    m = u.shape[0]
-    u[0] = alpha
-    for i in range(n):
-        u[1 + i] = h * z[i]
-        u[1 + n + i] = hU * z[n + i]
-    for o in range(n):
-        acc = yfree[o]
-        for j in range(m):
-            acc += Dm[o, j] * u[j]
-        out_force[o] = g * acc
-    for o in range(n):
-        out_f[o] = z[n + o]
-        out_f[n + o] = out_force[o] - cl[o] * z[n + o] - kl[o] * z[o]
-    for mm in range(tri.shape[0]):
-        mono = s2 * z[tri[mm, 0]] * z[tri[mm, 1]] * z[tri[mm, 2]]
-        for o in range(n):
-            out_f[n + o] -= coef[mm, o] * mono
-
-
-@numba.njit(cache=True, fastmath=_FAST, nogil=True, error_model="numpy")
-def _step_kernel(
-    k, nb, P, Bn, Cy, Cu, Dm, new_out, zh, fh, p_prev, c_prev, nsub,
-    dt, h, hU, g, kl, cl, s2, fscale, alpha, tri, coef, tol, max_sub,
-    tip_shape, t_start, limit, n_steps,
-    sum2, count, peak, first_max, last_max, n_max, prev_v, failed, fail_t, z_end,
-    rec, q_hist, tip_hist,
-):  # fmt: skip
-    """Advance samples 0..nb-1 from aerodynamic step k to k+1.
-
-    Sample b takes ``nsub[b]`` structural substeps of ``dt[b] / nsub[b]`` (RK4 for its
-    first three, Hamming after), all with the aerodynamic load of step k+1. Returns the
-    largest number of subiterations used.
-    """
-    n = kl.shape[1]
-    n2 = 2 * n
-    r = Dm.shape[0]
-    m = Dm.shape[1]
-    pn = Bn.shape[0]
-    u = np.empty(m)
-    yfree = np.empty(r)
-    newv = np.empty(pn)
-    f = np.empty(n2)
-    force = np.empty(n)
-    force_old = np.empty(n)
-    zc = np.empty(n2)
-    zs = np.empty(n2)
-    pz = np.empty(n2)
-    k1 = np.empty(n2)
-    k2 = np.empty(n2)
-    k3 = np.empty(n2)
-    base = np.empty(n2)
-    used = 0
-    for b in range(nb):
-        t_b, l_b = b // TILE, b % TILE
-        S = nsub[b]
-        j0 = k * S  # structural step index at aerodynamic step k
-        ij = j0 % 4
-        # aerodynamics: input of step k, shed/new history entry, wake part of y_{k+1}
-        u[0] = alpha
-        for i in range(n):
-            u[1 + i] = h[b] * zh[ij, b, i]
-            u[1 + n + i] = hU[b] * zh[ij, b, n + i]
-        for j in range(pn):
-            acc = P[t_b, j, l_b]
-            for jj in range(m):
-                acc += Bn[j, jj] * u[jj]
-            newv[j] = acc
-            new_out[t_b, j, l_b] = acc
-        for o in range(r):
-            acc = P[t_b, pn + o, l_b]
-            for j in range(Cy.shape[1]):
-                acc += Cy[o, j] * newv[j]
-            for jj in range(m):
-                acc += Cu[o, jj] * u[jj]
-            yfree[o] = acc
-        if failed[b]:
-            continue
-        hb = dt[b] / S
-        hb_h, hb_hU, hb_g = h[b], hU[b], g[b]
-        klb, clb, s2b = kl[b], cl[b], s2[b]
-        for js in range(j0, j0 + S):
-            i0 = js % 4
-            i1 = (js - 1) % 4
-            i2 = (js - 2) % 4
-            i3 = (js - 3) % 4
-            inew = (js + 1) % 4
-            if js < 3:
-                # RK4 starter
-                for i in range(n2):
-                    zs[i] = zh[i0, b, i] + 0.5 * hb * fh[i0, b, i]
-                _deriv(
-                    zs, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, k1, force
-                )
-                for i in range(n2):
-                    zs[i] = zh[i0, b, i] + 0.5 * hb * k1[i]
-                _deriv(
-                    zs, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, k2, force
-                )
-                for i in range(n2):
-                    zs[i] = zh[i0, b, i] + hb * k2[i]
-                _deriv(
-                    zs, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, k3, force
-                )
-                for i in range(n2):
-                    zc[i] = zh[i0, b, i] + (hb / 6.0) * (
-                        fh[i0, b, i] + 2.0 * k1[i] + 2.0 * k2[i] + k3[i]
-                    )
-                    p_prev[b, i] = zc[i]
-                    c_prev[b, i] = zc[i]
-            else:
-                for i in range(n2):
-                    pz[i] = zh[i3, b, i] + (4.0 / 3.0) * hb * (
-                        2.0 * fh[i0, b, i] - fh[i1, b, i] + 2.0 * fh[i2, b, i]
-                    )
-                    if js == 3:
-                        zs[i] = pz[i]
-                    else:
-                        zs[i] = pz[i] - (112.0 / 121.0) * (p_prev[b, i] - c_prev[b, i])
-                    base[i] = 0.125 * (
-                        9.0 * zh[i0, b, i]
-                        - zh[i2, b, i]
-                        + 3.0 * hb * (2.0 * fh[i0, b, i] - fh[i1, b, i])
-                    )
-                _deriv(
-                    zs,
-                    yfree,
-                    Dm,
-                    alpha,
-                    hb_h,
-                    hb_hU,
-                    hb_g,
-                    klb,
-                    clb,
-                    s2b,
-                    tri,
-                    coef,
-                    u,
-                    f,
-                    force_old,
-                )
-                for i in range(n2):
-                    zc[i] = base[i] + 0.375 * hb * f[i]
-                it = 0
-                while it < max_sub:
-                    it += 1
-                    _deriv(
-                        zc,
-                        yfree,
-                        Dm,
-                        alpha,
-                        hb_h,
-                        hb_hU,
-                        hb_g,
-                        klb,
-                        clb,
-                        s2b,
-                        tri,
-                        coef,
-                        u,
-                        f,
-                        force,
-                    )
-                    change = 0.0
-                    size = fscale[b]
-                    for o in range(n):
-                        change = max(change, abs(force[o] - force_old[o]))
-                        size = max(size, abs(force[o]))
-                        force_old[o] = force[o]
-                    for i in range(n2):
-                        zc[i] = base[i] + 0.375 * hb * f[i]
-                    if not change > tol * size:
-                        break
-                if it > used:
-                    used = it
-                for i in range(n2):
-                    p_prev[b, i] = pz[i]
-                    c_prev[b, i] = zc[i]
-                    zc[i] = zc[i] + (9.0 / 121.0) * (pz[i] - zc[i])
-            for i in range(n2):
-                zh[inew, b, i] = zc[i]
-            _deriv(zc, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, f, force)
-            for i in range(n2):
-                fh[inew, b, i] = f[i]
-        # guard (at the aerodynamic step)
-        amp = 0.0
-        for i in range(n):
-            a = abs(zc[i])
-            if not a <= amp:
-                amp = a
-        t = (k + 1) * dt[b]
-        if not amp <= limit:
-            failed[b] = True
-            fail_t[b] = t
-            for i in range(n2):
-                zc[i] = 0.0
-                p_prev[b, i] = 0.0
-                c_prev[b, i] = 0.0
-                for j in range(4):
-                    zh[j, b, i] = 0.0
-                    fh[j, b, i] = 0.0
-            continue
-        if n_steps[b] == k + 1:
-            for i in range(n2):
-                z_end[b, i] = zc[i]
-        # window statistics
-        tip = 0.0
-        vtip = 0.0
-        for i in range(n):
-            tip += tip_shape[i] * zc[i]
-            vtip += tip_shape[i] * zc[n + i]
-        if t >= t_start:
-            sum2[b] += tip * tip
-            count[b] += 1.0
-            if abs(tip) > peak[b]:
-                peak[b] = abs(tip)
-            pv = prev_v[b]
-            if pv > 0.0 and vtip <= 0.0:
-                tc = t - dt[b] + dt[b] * pv / (pv - vtip)
-                if n_max[b] == 0:
-                    first_max[b] = tc
-                last_max[b] = tc
-                n_max[b] += 1
-        prev_v[b] = vtip
-        if rec:
-            for i in range(n):
-                q_hist[k + 1, b, i] = zc[i]
-            tip_hist[k + 1, b] = tip
-    return used
-
-
 def _time_loop(
-    sa, steps, n_max_steps, zh, fh, p_prev, c_prev, nsub, dt, h, hU, g, kl, cl, s2,
-    fscale, alpha, tri, coef, tol, max_sub_it, tip_shape, t_start, limit, sum2, count,
-    peak, first_max, last_max, n_max, prev_v, failed, fail_t, z_end, record, q_hist,
-    tip_hist,
-):  # fmt: skip
-    """The step loop of :func:`march` with the scalar kernel: per step, the tiled wake
-    product and one kernel call."""
-    n_tiles = zh.shape[1] // TILE
+    kernel: str, sa: StepAero, n_max_steps: int, state: tuple, smp: Samples, cpl: Coupling,
+    win: Window,
+) -> int:  # fmt: skip
+    """The step loop of :func:`march`: per step, the tiled wake product and one kernel
+    call. ``state`` is the kernel's ``(zh, fh, p_prev, c_prev)``; returns the largest
+    number of subiterations used."""
+    step = simd_kernel.step if kernel == "simd" else scalar_kernel.step
+    n_tiles = smp.dt.shape[0] // TILE
     P = np.zeros((n_tiles, sa.MT.shape[0], TILE))
     new = np.zeros((n_tiles, sa.p_new, TILE))
     max_sub = 0
     n_failed = 0
     for k in range(n_max_steps):
-        nb = int(np.count_nonzero(steps > k))
+        nb = int(np.count_nonzero(smp.n_steps > k))
         nt = -(-nb // TILE)
         sa.product(nt, P)
-        used = _step_kernel(
-            k, nb, P, sa.Bn, sa.Cy, sa.Cu, sa.D, new, zh, fh,
-            p_prev, c_prev, nsub, dt, h, hU, g, kl, cl, s2, fscale, alpha, tri, coef,
-            tol, max_sub_it, tip_shape, t_start, limit, steps, sum2, count, peak,
-            first_max, last_max, n_max, prev_v, failed, fail_t, z_end, record, q_hist,
-            tip_hist,
-        )  # fmt: skip
-        max_sub = max(max_sub, used)
+        max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win))
         sa.commit(new, nt)
-        nf = int(np.count_nonzero(failed[:nb]))
+        nf = int(np.count_nonzero(win.failed[:nb]))
         if nf != n_failed:  # rare: clear the aerodynamic history of newly failed samples
-            sa.zero_samples(np.flatnonzero(failed))
+            sa.zero_samples(np.flatnonzero(win.failed))
             n_failed = nf
     return max_sub
 
 
-def _time_loop_soa(
-    sa, steps, n_max_steps, zh, fh, p_prev, c_prev, nsub, dt, h, hU, g, kl, cl, s2,
-    fscale, alpha, tri, coef, tol, max_sub_it, tip_shape, t_start, limit, sum2, count,
-    peak, first_max, last_max, n_max, prev_v, failed, fail_t, z_end, record, q_hist,
-    tip_hist,
-):  # fmt: skip
-    """The step loop with the structure-of-arrays kernel (:mod:`uq_deltawing.soa_kernel`).
-
-    State arrays are ``(component, sample)``; the wake product is taken per tile,
-    ``P^T = M^T H^T``, so that its rows are contiguous over samples.
-    """
-    b = steps.shape[0]
-    n_tiles = b // TILE
-    Dm = np.ascontiguousarray(sa.D)
-    gh = np.ascontiguousarray(g * h)  # hoisted per-sample factors of the feed-through
-    ghU = np.ascontiguousarray(g * hU)
-    klT = np.ascontiguousarray(kl.T)
-    clT = np.ascontiguousarray(cl.T)
-    hs = np.ascontiguousarray(dt / nsub)
-    smax = int(nsub.max()) if b else 0
-    PT = np.zeros((n_tiles, sa.MT.shape[0], TILE))
-    new = np.zeros((n_tiles, sa.p_new, TILE))
-    max_sub = 0
-    n_failed = 0
-    for k in range(n_max_steps):
-        nb = int(np.count_nonzero(steps > k))
-        nt = -(-nb // TILE)
-        sa.product(nt, PT)
-        used = soa_kernel.step(
-            k, nb, PT, sa.Bn, sa.Cy, sa.Cu, Dm, alpha, new, zh, fh, p_prev, c_prev,
-            nsub, smax, hs, dt, h, hU, gh, ghU, klT, clT, s2, fscale, tri, coef, tol,
-            max_sub_it, tip_shape, t_start, limit, steps, sum2, count, peak, first_max,
-            last_max, n_max, prev_v, failed, fail_t, z_end, record, q_hist, tip_hist, g,
-        )  # fmt: skip
-        max_sub = max(max_sub, used)
-        sa.commit(new, nt)
-        nf = int(np.count_nonzero(failed[:nb]))
-        if nf != n_failed:  # rare: clear the aerodynamic history of newly failed samples
-            sa.zero_samples(np.flatnonzero(failed))
-            n_failed = nf
-    return max_sub
-
-
-#: Step kernels: ``"soa"`` (structure of arrays, vectorized over samples; the default) and
-#: ``"scalar"`` (one scalar loop per sample; kept for comparison, same results to round-off).
-KERNELS = ("soa", "scalar")
+#: Step kernels: ``"simd"`` (:mod:`uq_deltawing.simd_kernel`, vectorized over samples; the
+#: default) and ``"scalar"`` (:mod:`uq_deltawing.scalar_kernel`, one loop per sample; its
+#: reference, the same results to round-off).
+KERNELS = ("simd", "scalar")
 
 
 def march(
@@ -632,7 +209,7 @@ def march(
     chunk_size: int = 512,
     omega_dt_max: float = OMEGA_DT_MAX,
     threads: int = 1,
-    kernel: str = "soa",
+    kernel: str = "simd",
 ) -> MarchResult:
     """March a batch of coupled samples for ``sim_time`` seconds.
 
@@ -677,8 +254,8 @@ def march(
         Chunks marched concurrently in this many threads (the kernel and BLAS release
         the GIL); results do not depend on it.
     kernel
-        ``"soa"`` (default, vectorized over samples) or ``"scalar"`` (the per-sample loop
-        kept for comparison); they agree to round-off.
+        ``"simd"`` (default, vectorized over samples) or ``"scalar"`` (the per-sample loop,
+        its reference); they agree to round-off.
 
     Returns
     -------
@@ -694,7 +271,9 @@ def march(
         record=record, omega_dt_max=omega_dt_max, kernel=kernel,
     )  # fmt: skip
     if kernel not in KERNELS:
-        raise UQInputError("kernel", f"unknown kernel {kernel!r}", f"use one of {KERNELS}")
+        raise UQInputError(
+            "options.kernel", f"unknown kernel {kernel!r}", f"use one of {', '.join(KERNELS)}"
+        )
     s_all = np.atleast_1d(np.asarray(scale, dtype=float))
     b_all = s_all.shape[0]
     with _blas_threads(blas_threads):
@@ -790,7 +369,7 @@ def _march_chunk(
     divergence_limit: float,
     record: bool,
     omega_dt_max: float,
-    kernel: str = "soa",
+    kernel: str = "simd",
 ) -> MarchResult:
     """:func:`march` for one chunk of samples.
 
@@ -886,24 +465,32 @@ def _march_chunk(
     )
     fh[0] = np.hstack([z[:, n:], acc0])
 
-    if kernel == "soa":
-        zhT = tuple(np.ascontiguousarray(a.T) for a in zh)  # newest first
-        fhT = tuple(np.ascontiguousarray(a.T) for a in fh)
-        max_sub = _time_loop_soa(
-            sa, steps, n_max_steps, zhT, fhT, np.zeros((2 * n, b)), np.zeros((2 * n, b)),
-            nsub, dt, h, hU, g, kl, cl, s2, fscale, alpha, tri, coef,
-            float(subiteration_tol), int(max_subiterations), tip_shape, t_start,
-            float(divergence_limit), sum2, count, peak, first_max, last_max, n_max, prev_v,
-            failed, fail_t, z_end, record, q_hist, tip_hist,
-        )  # fmt: skip
-    else:
-        max_sub = _time_loop(
-            sa, steps, n_max_steps, zh, fh, p_prev, c_prev, nsub, dt, h, hU, g, kl,
-            cl, s2, fscale, alpha, tri, coef, float(subiteration_tol),
-            int(max_subiterations), tip_shape, t_start, float(divergence_limit), sum2,
-            count, peak, first_max, last_max, n_max, prev_v, failed, fail_t, z_end, record,
-            q_hist, tip_hist,
-        )  # fmt: skip
+    smp = Samples(
+        n_steps=steps, nsub=nsub, dt=dt, hs=np.ascontiguousarray(dt / nsub), h=h, hU=hU, g=g,
+        gh=np.ascontiguousarray(g * h), ghU=np.ascontiguousarray(g * hU),
+        kl=np.ascontiguousarray(kl.T), cl=np.ascontiguousarray(cl.T), s2=s2,
+        fscale=np.ascontiguousarray(fscale),
+    )  # fmt: skip
+    cpl = Coupling(
+        Bn=sa.Bn, Cy=sa.Cy, Cu=sa.Cu, D=np.ascontiguousarray(sa.D), alpha=alpha, tri=tri,
+        coef=coef, tip_shape=tip_shape, tol=float(subiteration_tol),
+        max_sub=int(max_subiterations), limit=float(divergence_limit),
+        t_start=float(t_start), record=bool(record),
+    )  # fmt: skip
+    win = Window(
+        sum2, count, peak, first_max, last_max, n_max, prev_v, failed, fail_t, z_end, q_hist,
+        tip_hist,
+    )  # fmt: skip
+    if kernel == "simd":  # (component, sample) layout, history newest first
+        state: tuple = (
+            tuple(np.ascontiguousarray(a.T) for a in zh),
+            tuple(np.ascontiguousarray(a.T) for a in fh),
+            np.zeros((2 * n, b)),
+            np.zeros((2 * n, b)),
+        )
+    else:  # (sample, component) layout, ring buffer over structural steps
+        state = (zh, fh, p_prev, c_prev)
+    max_sub = _time_loop(kernel, sa, n_max_steps, state, smp, cpl, win)
 
     with np.errstate(invalid="ignore", divide="ignore"):
         rms = np.sqrt(sum2 / np.maximum(count, 1.0))

@@ -24,13 +24,16 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
+#: The method's coefficients, defined here once (the compiled step kernels import them).
+PREDICTOR = 4.0 / 3.0  # weight of h in the predictor
 MODIFIER = 112.0 / 121.0
+CORRECTOR = 3.0 / 8.0  # weight of h f_{n+1} in the corrector
 FINAL = 9.0 / 121.0
 
 
 def predictor(z3: Array, f0: Array, f1: Array, f2: Array, h: Array) -> Array:
     """Milne predictor ``z_{n-3} + 4h/3 (2 f_n - f_{n-1} + 2 f_{n-2})``."""
-    return z3 + (4.0 / 3.0) * h * (2.0 * f0 - f1 + 2.0 * f2)
+    return z3 + PREDICTOR * h * (2.0 * f0 - f1 + 2.0 * f2)
 
 
 def modifier(p: Array, p_prev: Array, c_prev: Array) -> Array:

@@ -36,7 +36,7 @@ from uq_deltawing.geometry import (
     DeltaWingGeometry,
 )
 from uqcore.errors import UQInputError
-from uqcore.model import InputSpec, Model, OutputSpec
+from uqcore.model import InputSpec, Model, ModelOutputs, OutputSpec
 
 Array = NDArray[np.float64]
 
@@ -88,6 +88,10 @@ class DeltaWingModel(Model):
     inplane
         ``"modes"`` (the paper: condensation on ``n_in_plane`` membrane modes) or
         ``"full"`` (condensation in the whole membrane FE space, the converged limit).
+    kernel
+        Step kernel of the time march: ``"simd"`` (vectorized over samples, the default)
+        or ``"scalar"`` (one loop per sample, its reference); the same results to
+        round-off, each bit-identical whatever the batch.
     """
 
     name = "delta-wing"
@@ -129,6 +133,7 @@ class DeltaWingModel(Model):
         record_history: bool = False,
         mesh: int | None = None,
         inplane: str = "modes",
+        kernel: str = "simd",
     ) -> None:
         self.root_chord = float(root_chord)
         self.clamp_start = float(clamp_start)
@@ -153,6 +158,7 @@ class DeltaWingModel(Model):
         self.record_history = bool(record_history)
         self.mesh = None if mesh is None else int(mesh)
         self.inplane = str(inplane)
+        self.kernel = kernel
         self._validate()
 
     def _validate(self) -> None:
@@ -166,6 +172,7 @@ class DeltaWingModel(Model):
             ("angle_of_attack", abs(self.angle_of_attack) < 30, "must be a small angle in degrees", "use e.g. 1.0"),
             ("initial_disturbance", np.isfinite(self.initial_disturbance), "must be finite", "use e.g. 0.1"),
             ("inplane", self.inplane in ("modes", "full"), "must be 'modes' or 'full'", "use 'modes' (the paper)"),
+            ("kernel", self.kernel in coupled.KERNELS, f"must be one of {', '.join(map(repr, coupled.KERNELS))}", "use 'simd' (the default)"),
         ]  # fmt: skip
         for field_, ok, problem, fix in checks:
             if not ok:
@@ -291,6 +298,7 @@ class DeltaWingModel(Model):
             max_subiterations=self.max_subiterations,
             record=record,
             threads=max(1, int(os.environ.get(THREADS_ENV, "1"))),
+            kernel=self.kernel,
         )
 
     def _evaluate(self, batch: dict[str, Array]) -> Mapping[str, Array]:
@@ -308,9 +316,7 @@ class DeltaWingModel(Model):
             out["time_history"] = np.arange(steps)[None, :] * res.dt[:, None]
             out["tip_history"] = res.tip_history.T.copy()
             out["q_history"] = res.q_history.transpose(1, 0, 2).copy()
-        result = _Outputs(out)
-        result.failures = dict(res.failures)
-        return result
+        return ModelOutputs(out, failures=res.failures)
 
     def flutter_speeds(self, thickness: Array, youngs_modulus: Array) -> tuple[Array, Array]:
         """Per-sample linear flutter speed (m/s) and frequency (Hz); NaN when none < 200 m/s."""
@@ -354,9 +360,3 @@ class DeltaWingModel(Model):
             },
             "air_density_kg_m3": self.air_density,
         }
-
-
-class _Outputs(dict):
-    """Raw outputs plus ``failures`` for :meth:`uqcore.model.Model.evaluate`."""
-
-    failures: dict[int, str]

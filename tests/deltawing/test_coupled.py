@@ -258,8 +258,8 @@ def test_threads_do_not_change_results():
     np.testing.assert_array_equal(one.final_state, two.final_state)
 
 
-# -- the structure-of-arrays kernel ------------------------------------------------------
-def test_soa_kernel_matches_scalar_kernel():
+# -- the SIMD kernel and its scalar reference --------------------------------------------------
+def test_simd_kernel_matches_scalar_kernel():
     """Mixed substep counts (U from 0.3 to 40: 1 to 3 substeps), RK4 starters at different
     structural steps within one tile, more samples than a tile, and diverging samples:
     the vectorized kernel reproduces the per-sample scalar loop to round-off."""
@@ -267,7 +267,7 @@ def test_soa_kernel_matches_scalar_kernel():
     U = np.concatenate([rng.uniform(0.3, 40.0, 90), [60.0, 80.0]])
     h = rng.normal(0.0016, 0.00008, U.size)
     kw = dict(sim_time=1.0, record=True, cubic_scale=0.0)
-    soa = run_toy(U, h, kernel="soa", **kw)
+    soa = run_toy(U, h, kernel="simd", **kw)
     ref = run_toy(U, h, kernel="scalar", **kw)
     assert len(set(soa.substeps)) >= 3
     assert soa.failures.keys() == ref.failures.keys() and soa.failures

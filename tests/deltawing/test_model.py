@@ -136,7 +136,7 @@ def test_flutter_speed_output_per_sample(coarse, coarse_flutter):
 def test_one_product_step_form_reproduces_the_vlm_recursion(form):
     """The march's step form of the aerodynamics (delay-line adapter, or the dense
     (A, B, C, D) fallback) gives the same loads as the VLM's own output/advance."""
-    from uq_deltawing import coupled
+    from uq_deltawing import aero_step
 
     rec = DeltaWingModel(n_chordwise=4, n_spanwise=4).aero
     rng = np.random.default_rng(11)
@@ -147,15 +147,15 @@ def test_one_product_step_form_reproduces_the_vlm_recursion(form):
     for k in range(steps):
         ref.append(rec.output(state, u[k]))
         state = rec.advance(state, u[k])
-    sa = coupled.step_form(rec, 1) if form == "delay" else coupled._DenseAero(*rec.dense(), 1)
-    P = np.zeros((1, sa.MT.shape[0], coupled.TILE))  # one tile; samples are its columns
+    sa = aero_step.step_form(rec, 1) if form == "delay" else aero_step.DenseAero(*rec.dense(), 1)
+    P = np.zeros((1, sa.MT.shape[0], aero_step.TILE))  # one tile; samples are its columns
     got = [u[0] @ sa.D.T]
     for k in range(steps - 1):
         sa.product(1, P)
         Pb = P[0, :, :b].T
         new = Pb[:, : sa.p_new] + u[k] @ sa.Bn.T
         yfree = Pb[:, sa.p_new :] + new @ sa.Cy.T + u[k] @ sa.Cu.T
-        tile = np.zeros((1, sa.p_new, coupled.TILE))
+        tile = np.zeros((1, sa.p_new, aero_step.TILE))
         tile[0, :, :b] = new.T
         sa.commit(tile, 1)
         got.append(yfree + u[k + 1] @ sa.D.T)

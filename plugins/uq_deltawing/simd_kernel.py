@@ -1,7 +1,7 @@
-"""Structure-of-arrays step kernel of the coupled time march (samples contiguous).
+"""SIMD step kernel of the coupled time march: structure of arrays, samples contiguous.
 
-The same arithmetic per sample as the scalar kernel of :mod:`uq_deltawing.coupled`
-(Hamming predictor, modifier, iterated corrector, final value; RK4 starter; structural
+The default kernel (model option ``kernel = "simd"``). The same arithmetic per sample as
+its reference :mod:`uq_deltawing.scalar_kernel` (Hamming predictor, modifier, iterated corrector, final value; RK4 starter; structural
 substeps; divergence guard; window statistics), laid out as ``(component, sample)`` so
 that every operation is a loop over contiguous samples that the compiler vectorizes
 (SIMD) instead of a scalar loop per sample.
@@ -10,7 +10,7 @@ Per-sample control flow becomes masks: a sample takes part in a corrector pass o
 it has not converged, in a substep only while it has substeps left, and in the RK4 starter
 only for its own first three structural steps. A masked-out sample's values are left
 untouched (selects, not blends), so each sample's result depends only on its own data,
-never on the batch it runs in (a batch equals single runs; tested to 1e-10). Invariant
+never on the batch it runs in (bit-identical whatever the batch; tested). Invariant
 per-sample factors (``g h``, ``g h/U``) are hoisted out of the step loop. The structural
 history is kept newest first (``zh[0]`` = current state) and shifted per step, so the
 history index is the same for every sample.
@@ -27,11 +27,11 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-#: LLVM fast-math flags without "no NaN / no inf", so the divergence guard still sees NaN.
-_FAST = {"contract", "reassoc", "arcp", "nsz"}
+from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
+from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_step
 
 
-@numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _deriv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, lo, hi):
     """``f = [qd, acc]`` and ``force = g y`` at ``z`` (2n, b) for samples lo..hi-1.
 
@@ -66,7 +66,7 @@ def _deriv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, lo, hi)
                 f[n + o, b] -= c * mono[b]
 
 
-@numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _shift(dst, src, act, lo, hi):
     """``dst = src`` for the active samples lo..hi-1."""
     for i in range(dst.shape[0]):
@@ -74,7 +74,7 @@ def _shift(dst, src, act, lo, hi):
             dst[i, b] = src[i, b] if act[b] else dst[i, b]
 
 
-@numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _gather(dst, src, lo, L):
     """``dst[:, :L] = src[:, lo:lo + L]``."""
     for i in range(dst.shape[0]):
@@ -82,7 +82,7 @@ def _gather(dst, src, lo, L):
             dst[i, l] = src[i, lo + l]
 
 
-@numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _scatter(dst, src, lo, L):
     """``dst[:, lo:lo + L] = src[:, :L]``."""
     for i in range(src.shape[0]):
@@ -90,28 +90,27 @@ def _scatter(dst, src, lo, L):
             dst[i, lo + l] = src[i, l]
 
 
-#: Samples per tile of the structural step: the tile's work arrays stay in L1 cache, and a
-#: tile iterates its corrector only as long as its own slowest sample needs.
-TILE = 64
-
-
-@numba.njit(cache=True, fastmath=_FAST, nogil=True, error_model="numpy")
-def step(
-    k, nb, PT, Bn, Cy, Cu, Dm, alpha, new_out, zh, fh, p_prev, c_prev, nsub, smax,
-    hs, dt, h, hU, gh, ghU, kl, cl, s2, fscale, tri, coef, tol, max_sub,
-    tip_shape, t_start, limit, n_steps,
-    sum2, count, peak, first_max, last_max, n_max, prev_v, failed, fail_t, z_end,
-    rec, q_hist, tip_hist, g,
-):  # fmt: skip
+@numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
+def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
     """Advance samples 0..nb-1 from aerodynamic step k to k+1 (layout ``(component, b)``).
 
     ``PT`` (n_tiles, p_new + r, TILE): the wake product of step k per tile; ``new_out``
     (n_tiles, p_new, TILE) receives the new history entries; ``zh``, ``fh``: 4-tuples of
-    (2n, b) arrays, newest first, ``b`` a whole number of tiles. Every loop over samples
-    runs over whole tiles (samples past ``nb`` are computed and discarded, or masked), so
-    the compiled code a sample goes through does not depend on the batch.
+    (2n, b) arrays, newest first, and ``p_prev``, ``c_prev`` (2n, b), ``b`` a whole number
+    of tiles; ``smp``, ``cpl``, ``win``: see :mod:`uq_deltawing.kernel_common`. Every loop
+    over samples runs over whole tiles (samples past ``nb`` are computed and discarded, or
+    masked), so the compiled code a sample goes through does not depend on the batch.
     Returns the largest number of corrector subiterations used.
     """
+    Bn, Cy, Cu, Dm = cpl.Bn, cpl.Cy, cpl.Cu, cpl.D
+    alpha, tri, coef = cpl.alpha, cpl.tri, cpl.coef
+    tol, max_sub = cpl.tol, cpl.max_sub
+    nsub, hs, h, hU, g = smp.nsub, smp.hs, smp.h, smp.hU, smp.g
+    gh, ghU, kl, cl, s2, fscale = smp.gh, smp.ghU, smp.kl, smp.cl, smp.s2, smp.fscale
+    failed = win.failed
+    smax = 0
+    for b in range(nb):
+        smax = max(smax, nsub[b])
     n = kl.shape[0]
     n2 = 2 * n
     r = Dm.shape[0]
@@ -257,11 +256,11 @@ def step(
             if n_ham > 0:  # Hamming: predictor, modifier, iterated corrector, final value
                 for i in range(n2):
                     for b in range(T):
-                        p = Z3[i, b] + (4.0 / 3.0) * HS[b] * (
+                        p = Z3[i, b] + PREDICTOR * HS[b] * (
                             2.0 * F0[i, b] - F1[i, b] + 2.0 * F2[i, b]
                         )
                         pz[i, b] = p
-                        mod = p - (112.0 / 121.0) * (PP[i, b] - CP[i, b])
+                        mod = p - MODIFIER * (PP[i, b] - CP[i, b])
                         zs[i, b] = p if first[b] else mod
                         base[i, b] = 0.125 * (
                             9.0 * Z0[i, b] - Z2[i, b] + 3.0 * HS[b] * (2.0 * F0[i, b] - F1[i, b])
@@ -269,7 +268,7 @@ def step(
                 _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force_old, tmp, 0, T)
                 for i in range(n2):
                     for b in range(T):
-                        zc[i, b] = base[i, b] + 0.375 * HS[b] * f[i, b]
+                        zc[i, b] = base[i, b] + CORRECTOR * HS[b] * f[i, b]
                 n_open = 0
                 for b in range(T):
                     done[b] = not ham[b]
@@ -289,7 +288,7 @@ def step(
                             force_old[o, b] = force_old[o, b] if done[b] else force[o, b]
                     for i in range(n2):
                         for b in range(T):
-                            v = base[i, b] + 0.375 * HS[b] * f[i, b]
+                            v = base[i, b] + CORRECTOR * HS[b] * f[i, b]
                             zc[i, b] = zc[i, b] if done[b] else v
                     n_open = 0
                     for b in range(T):
@@ -300,7 +299,7 @@ def step(
                     used = it
                 for i in range(n2):
                     for b in range(T):
-                        v = zc[i, b] + (9.0 / 121.0) * (pz[i, b] - zc[i, b])
+                        v = zc[i, b] + FINAL * (pz[i, b] - zc[i, b])
                         hb = ham[b]
                         zn[i, b] = v if hb else zn[i, b]
                         PP[i, b] = pz[i, b] if hb else PP[i, b]
@@ -329,45 +328,11 @@ def step(
     for b in range(nb):
         if failed[b]:
             continue
-        amp = 0.0
-        for i in range(n):
-            a = abs(zh[0][i, b])
-            if not a <= amp:
-                amp = a
-        t = (k + 1) * dt[b]
-        if not amp <= limit:
-            failed[b] = True
-            fail_t[b] = t
+        if end_of_step(b, k, zh[0][:, b], smp, cpl, win):  # diverged: clear its state
             for i in range(n2):
                 p_prev[i, b] = 0.0
                 c_prev[i, b] = 0.0
                 for j in range(4):
                     zh[j][i, b] = 0.0
                     fh[j][i, b] = 0.0
-            continue
-        if n_steps[b] == k + 1:
-            for i in range(n2):
-                z_end[b, i] = zh[0][i, b]
-        tip = 0.0
-        vtip = 0.0
-        for i in range(n):
-            tip += tip_shape[i] * zh[0][i, b]
-            vtip += tip_shape[i] * zh[0][n + i, b]
-        if t >= t_start:
-            sum2[b] += tip * tip
-            count[b] += 1.0
-            if abs(tip) > peak[b]:
-                peak[b] = abs(tip)
-            pv = prev_v[b]
-            if pv > 0.0 and vtip <= 0.0:
-                tc = t - dt[b] + dt[b] * pv / (pv - vtip)
-                if n_max[b] == 0:
-                    first_max[b] = tc
-                last_max[b] = tc
-                n_max[b] += 1
-        prev_v[b] = vtip
-        if rec:
-            for i in range(n):
-                q_hist[k + 1, b, i] = zh[0][i, b]
-            tip_hist[k + 1, b] = tip
     return used

@@ -1,0 +1,130 @@
+"""What the two step kernels of the coupled march share.
+
+The fast-math flags and tile width they compile with, the argument bundles (named tuples
+of arrays, which numba passes to compiled code as one argument each) and the end of an
+aerodynamic step for one sample: divergence guard, final state, tip statistics over the
+output window and the recorded history. The kernels themselves are
+:mod:`uq_deltawing.simd_kernel` (the default) and :mod:`uq_deltawing.scalar_kernel` (its
+reference); the march driver that calls them is :mod:`uq_deltawing.coupled`.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+#: LLVM fast-math flags without "no NaN / no inf", so the divergence guard still sees NaN.
+FASTMATH = {"contract", "reassoc", "arcp", "nsz"}
+
+#: Samples per tile: the wake product is one fixed-shape product per tile, and the SIMD
+#: kernel's loops over samples run over whole tiles, so that the code a sample's
+#: arithmetic goes through does not depend on the batch. A tile's work arrays stay in L1.
+TILE = 64
+
+
+class Coupling(NamedTuple):
+    """What every sample of a chunk shares: the aerodynamic step matrices (see
+    :class:`uq_deltawing.aero_step.StepAero`), the cubic stiffness monomials, the tip
+    shape and the march controls."""
+
+    Bn: Array  # (p_new, m) input to the new history entry
+    Cy: Array  # (r, p_new) new history entry to the load
+    Cu: Array  # (r, m) input of step k to the load of step k + 1
+    D: Array  # (r, m) feed-through of the input of step k + 1
+    alpha: float  # angle of attack, rad
+    tri: NDArray[np.int64]  # (n_mono, 3) cubic monomials r <= s <= t
+    coef: Array  # (n_mono, n) their coefficients
+    tip_shape: Array  # (n,) w_tip / h = tip_shape @ qb
+    tol: float  # subiteration tolerance (relative)
+    max_sub: int  # subiteration cap
+    limit: float  # divergence limit on |qb|
+    t_start: float  # start of the output window, s
+    record: bool  # keep the histories
+
+
+class Samples(NamedTuple):
+    """Per-sample factors, in the chunk's order (most steps first); ``(n, b)`` for the
+    modal ones."""
+
+    n_steps: NDArray[np.int64]  # aerodynamic steps
+    nsub: NDArray[np.int64]  # structural substeps per aerodynamic step
+    dt: Array  # aerodynamic step, s
+    hs: Array  # structural step dt / nsub, s
+    h: Array  # thickness
+    hU: Array  # h / U
+    g: Array  # force factor
+    gh: Array  # g h
+    ghU: Array  # g h / U
+    kl: Array  # (n, b) (omega s)^2
+    cl: Array  # (n, b) 2 zeta omega s
+    s2: Array  # s^2
+    fscale: Array  # force floor of the subiteration test
+
+
+class Window(NamedTuple):
+    """Per-sample results accumulated step by step."""
+
+    sum2: Array  # sum of tip^2 over the window
+    count: Array  # steps in the window
+    peak: Array  # max |tip| over the window
+    first_max: Array  # time of the first tip maximum in the window
+    last_max: Array  # time of the last one
+    n_max: NDArray[np.int64]  # number of maxima
+    prev_v: Array  # tip velocity at the previous step
+    failed: NDArray[np.bool_]
+    fail_t: Array  # time of divergence
+    z_end: Array  # (b, 2n) state at the sample's last step
+    q_hist: Array  # (steps + 1, b, n) when recording
+    tip_hist: Array  # (steps + 1, b) when recording
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def end_of_step(b, k, z, smp, cpl, win):
+    """Close aerodynamic step k -> k+1 of sample b at its new state ``z`` (2n,).
+
+    Returns True when the sample has just diverged (``|qb|_inf`` above the limit or not
+    finite): it is marked failed and the caller clears its state. Otherwise the final
+    state, the window statistics of the tip and the history are updated.
+    """
+    n = z.shape[0] // 2
+    amp = 0.0
+    for i in range(n):
+        a = abs(z[i])
+        if not a <= amp:
+            amp = a
+    t = (k + 1) * smp.dt[b]
+    if not amp <= cpl.limit:
+        win.failed[b] = True
+        win.fail_t[b] = t
+        return True
+    if smp.n_steps[b] == k + 1:
+        for i in range(2 * n):
+            win.z_end[b, i] = z[i]
+    tip = 0.0
+    vtip = 0.0
+    for i in range(n):
+        tip += cpl.tip_shape[i] * z[i]
+        vtip += cpl.tip_shape[i] * z[n + i]
+    if t >= cpl.t_start:
+        win.sum2[b] += tip * tip
+        win.count[b] += 1.0
+        if abs(tip) > win.peak[b]:
+            win.peak[b] = abs(tip)
+        pv = win.prev_v[b]
+        if pv > 0.0 and vtip <= 0.0:
+            tc = t - smp.dt[b] + smp.dt[b] * pv / (pv - vtip)
+            if win.n_max[b] == 0:
+                win.first_max[b] = tc
+            win.last_max[b] = tc
+            win.n_max[b] += 1
+    win.prev_v[b] = vtip
+    if cpl.record:
+        for i in range(n):
+            win.q_hist[k + 1, b, i] = z[i]
+        win.tip_hist[k + 1, b] = tip
+    return False
