@@ -6,8 +6,8 @@ Run from the repository root::
     python examples/benchmarks/bench_deltawing.py --full   # plus the paper's 25 000 runs
     python examples/benchmarks/bench_deltawing.py --full --threads=2   # ... on 2 threads
 
-Prints, side by side in one run, for the structure-of-arrays step kernel (the default,
-``kernel="soa"``) and the per-sample scalar kernel it replaced (``kernel="scalar"``): the
+Prints, side by side in one run, for the SIMD step kernel (the default, model option
+``kernel="simd"``) and its per-sample scalar reference (``kernel="scalar"``): the
 per-realization cost at batch 1, 100 and 5000 (2 s at 27 m/s, defaults: 3/10 modes, 100
 rings, 3-chord wake), the paper's study of 5 speeds x 5000 thicknesses (``--full``), and
 the cost growth relative to the default with 10/50 modes and with a 20 x 20 (400-ring)
@@ -17,39 +17,32 @@ the load average is printed with the numbers.
 
 from __future__ import annotations
 
-import contextlib
-import functools
 import os
 import resource
 import sys
 import time
-from collections.abc import Iterator
 
 import numpy as np
-from uq_deltawing import coupled
 from uq_deltawing.model import DeltaWingModel
 
-_MARCH = coupled.march
+KERNELS = ("simd", "scalar")
 
 
-@contextlib.contextmanager
-def kernel(name: str) -> Iterator[None]:
-    """Run the model's march with step kernel ``name`` ("soa" or "scalar")."""
-    coupled.march = functools.partial(_MARCH, kernel=name)
-    try:
-        yield
-    finally:
-        coupled.march = _MARCH
+def models(**options) -> dict[str, DeltaWingModel]:
+    """The model with each step kernel, built and compiled."""
+    out = {k: DeltaWingModel(kernel=k, **options) for k in KERNELS}
+    for m in out.values():
+        cost(m, 2)
+    return out
 
 
-def both(model: DeltaWingModel, n: int, reps: int = 1, **kw) -> tuple[float, float]:
-    """Best-of-``reps`` wall (s) with the soa and the scalar kernel, interleaved."""
-    walls: dict[str, list[float]] = {"soa": [], "scalar": []}
+def both(pair: dict[str, DeltaWingModel], n: int, reps: int = 1) -> tuple[float, float]:
+    """Best-of-``reps`` wall (s) with the simd and the scalar kernel, interleaved."""
+    walls: dict[str, list[float]] = {k: [] for k in KERNELS}
     for r in range(reps):
-        for name in walls:
-            with kernel(name):
-                walls[name].append(cost(model, n, seed=r, **kw))
-    return min(walls["soa"]), min(walls["scalar"])
+        for name in KERNELS:
+            walls[name].append(cost(pair[name], n, seed=r))
+    return min(walls["simd"]), min(walls["scalar"])
 
 
 def cost(model: DeltaWingModel, n: int, speeds: list[float] | None = None, seed: int = 0) -> float:
@@ -67,17 +60,17 @@ def main() -> None:
     full = "--full" in sys.argv
     full_threads = next((int(a.split("=")[1]) for a in sys.argv if a.startswith("--threads=")), 1)
     print(f"load average at start: {os.getloadavg()}")
-    base = DeltaWingModel()
-    for name in ("soa", "scalar"):
-        with kernel(name):
-            cost(base, 4)  # build the model, compile the kernels
+    pair = models()  # build the model, compile the kernels
+    base = pair["simd"]
     print(
-        "\n| batch | soa (ms / realization) | scalar (ms / realization) | scalar / soa |"
+        "\n| batch | simd (ms / realization) | scalar (ms / realization) | scalar / simd |"
         "\n|---|---|---|---|"
     )
     for n in (1, 100, 5000):
-        soa, sca = both(base, n, reps=5 if n == 1 else 1)
-        print(f"| {n} | {soa / n * 1e3:.3f} | {sca / n * 1e3:.3f} | {sca / soa:.2f} |", flush=True)
+        simd, sca = both(pair, n, reps=5 if n == 1 else 1)
+        print(
+            f"| {n} | {simd / n * 1e3:.3f} | {sca / n * 1e3:.3f} | {sca / simd:.2f} |", flush=True
+        )
     print(
         "\n| threads (UQCORE_DELTAWING_THREADS) | batch 5000 wall (s) | per realization (ms) "
         "| speed-up |\n|---|---|---|---|"
@@ -92,11 +85,10 @@ def main() -> None:
         )
     os.environ["UQCORE_DELTAWING_THREADS"] = "1"
     if full:
-        for name in ("soa", "scalar"):
+        for name in KERNELS:
             os.environ["UQCORE_DELTAWING_THREADS"] = str(full_threads)
             t = time.perf_counter()
-            with kernel(name):
-                wall = cost(base, 25000, speeds=[23.0, 25.0, 27.0, 29.0, 31.0])
+            wall = cost(pair[name], 25000, speeds=[23.0, 25.0, 27.0, 29.0, 31.0])
             os.environ["UQCORE_DELTAWING_THREADS"] = "1"
             rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
             print(
@@ -107,9 +99,9 @@ def main() -> None:
                 flush=True,
             )
     n = 200
-    ref, ref_sc = both(base, n)
+    ref, ref_sc = both(pair, n)
     print(
-        "\n| configuration | soa (ms) | ratio to default | scalar (ms) | ratio | scalar / soa |"
+        "\n| configuration | simd (ms) | ratio to default | scalar (ms) | ratio | scalar / simd |"
         "\n|---|---|---|---|---|---|"
     )
     print(
@@ -123,14 +115,10 @@ def main() -> None:
             n_out_of_plane=10, n_in_plane=50, n_chordwise=20, n_spanwise=20
         ),
     }.items():
-        m = DeltaWingModel(**kw)
-        for k in ("soa", "scalar"):
-            with kernel(k):
-                cost(m, 2)
-        soa, sca = both(m, n)
+        simd, sca = both(models(**kw), n)
         print(
-            f"| {name} | {soa / n * 1e3:.3f} | {soa / ref:.2f} | {sca / n * 1e3:.3f} | "
-            f"{sca / ref_sc:.2f} | {sca / soa:.2f} |",
+            f"| {name} | {simd / n * 1e3:.3f} | {simd / ref:.2f} | {sca / n * 1e3:.3f} | "
+            f"{sca / ref_sc:.2f} | {sca / simd:.2f} |",
             flush=True,
         )
     print(f"\nload average at end: {os.getloadavg()}")

@@ -84,47 +84,54 @@ class Window(NamedTuple):
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def end_of_step(b, k, z, smp, cpl, win):
-    """Close aerodynamic step k -> k+1 of sample b at its new state ``z`` (2n,).
+def end_of_step(k, nb, z, smp, cpl, win, diverged):
+    """Close aerodynamic step k -> k+1 of samples 0..nb-1 at their new states ``z``
+    (2n, b), one column per sample (failed samples are skipped).
 
-    Returns True when the sample has just diverged (``|qb|_inf`` above the limit or not
-    finite): it is marked failed and the caller clears its state. Otherwise the final
-    state, the window statistics of the tip and the history are updated.
+    A sample whose ``|qb|_inf`` is above the limit or not finite is marked failed and
+    flagged in ``diverged`` (nb,), for the caller to clear its state. For the others the
+    final state, the window statistics of the tip and the history are updated. Called
+    once per step with all samples: a call per sample would cost more than the work.
     """
     n = z.shape[0] // 2
-    amp = 0.0
-    for i in range(n):
-        a = abs(z[i])
-        if not a <= amp:
-            amp = a
-    t = (k + 1) * smp.dt[b]
-    if not amp <= cpl.limit:
-        win.failed[b] = True
-        win.fail_t[b] = t
-        return True
-    if smp.n_steps[b] == k + 1:
-        for i in range(2 * n):
-            win.z_end[b, i] = z[i]
-    tip = 0.0
-    vtip = 0.0
-    for i in range(n):
-        tip += cpl.tip_shape[i] * z[i]
-        vtip += cpl.tip_shape[i] * z[n + i]
-    if t >= cpl.t_start:
-        win.sum2[b] += tip * tip
-        win.count[b] += 1.0
-        if abs(tip) > win.peak[b]:
-            win.peak[b] = abs(tip)
-        pv = win.prev_v[b]
-        if pv > 0.0 and vtip <= 0.0:
-            tc = t - smp.dt[b] + smp.dt[b] * pv / (pv - vtip)
-            if win.n_max[b] == 0:
-                win.first_max[b] = tc
-            win.last_max[b] = tc
-            win.n_max[b] += 1
-    win.prev_v[b] = vtip
-    if cpl.record:
+    dt, tip_shape = smp.dt, cpl.tip_shape
+    for b in range(nb):
+        diverged[b] = False
+        if win.failed[b]:
+            continue
+        amp = 0.0
         for i in range(n):
-            win.q_hist[k + 1, b, i] = z[i]
-        win.tip_hist[k + 1, b] = tip
-    return False
+            a = abs(z[i, b])
+            if not a <= amp:
+                amp = a
+        t = (k + 1) * dt[b]
+        if not amp <= cpl.limit:
+            win.failed[b] = True
+            win.fail_t[b] = t
+            diverged[b] = True
+            continue
+        if smp.n_steps[b] == k + 1:
+            for i in range(2 * n):
+                win.z_end[b, i] = z[i, b]
+        tip = 0.0
+        vtip = 0.0
+        for i in range(n):
+            tip += tip_shape[i] * z[i, b]
+            vtip += tip_shape[i] * z[n + i, b]
+        if t >= cpl.t_start:
+            win.sum2[b] += tip * tip
+            win.count[b] += 1.0
+            if abs(tip) > win.peak[b]:
+                win.peak[b] = abs(tip)
+            pv = win.prev_v[b]
+            if pv > 0.0 and vtip <= 0.0:
+                tc = t - dt[b] + dt[b] * pv / (pv - vtip)
+                if win.n_max[b] == 0:
+                    win.first_max[b] = tc
+                win.last_max[b] = tc
+                win.n_max[b] += 1
+        win.prev_v[b] = vtip
+        if cpl.record:
+            for i in range(n):
+                win.q_hist[k + 1, b, i] = z[i, b]
+            win.tip_hist[k + 1, b] = tip

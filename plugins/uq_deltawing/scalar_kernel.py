@@ -75,6 +75,7 @@ def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
     k2 = np.empty(n2)
     k3 = np.empty(n2)
     base = np.empty(n2)
+    z_new = np.empty((n2, nb))  # each sample's state at step k+1, for end_of_step
     used = 0
     for b in range(nb):
         t_b, l_b = b // TILE, b % TILE
@@ -181,7 +182,12 @@ def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
             _deriv(zc, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, f, force)
             for i in range(n2):
                 fh[inew, b, i] = f[i]
-        if end_of_step(b, k, zc, smp, cpl, win):  # diverged: clear the sample's state
+        for i in range(n2):
+            z_new[i, b] = zc[i]
+    diverged = np.empty(nb, dtype=np.bool_)
+    end_of_step(k, nb, z_new, smp, cpl, win, diverged)
+    for b in range(nb):
+        if diverged[b]:  # clear the state of a sample that just diverged
             for i in range(n2):
                 p_prev[b, i] = 0.0
                 c_prev[b, i] = 0.0

@@ -324,11 +324,11 @@ def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
         _scatter(fh[3], F3, lo, L)
         _scatter(p_prev, PP, lo, L)
         _scatter(c_prev, CP, lo, L)
-    # -- guard and window statistics (at the aerodynamic step), per sample
+    # -- guard and window statistics (at the aerodynamic step)
+    diverged = np.empty(nb, dtype=np.bool_)
+    end_of_step(k, nb, zh[0], smp, cpl, win, diverged)
     for b in range(nb):
-        if failed[b]:
-            continue
-        if end_of_step(b, k, zh[0][:, b], smp, cpl, win):  # diverged: clear its state
+        if diverged[b]:  # clear the state of a sample that just diverged
             for i in range(n2):
                 p_prev[i, b] = 0.0
                 c_prev[i, b] = 0.0
