@@ -70,6 +70,12 @@ def test_result_does_not_depend_on_the_batch(model, inputs, whole, size):
     _assert_same(_in_batches(model, inputs, size), whole)
 
 
+def test_scalar_kernel_result_does_not_depend_on_the_batch(inputs):
+    scalar = DeltaWingModel(sim_time=0.06, rms_fraction=1.0, record_history=True, kernel="scalar")
+    ref = _in_batches(scalar, inputs, N)
+    _assert_same(_in_batches(scalar, inputs, 7), ref)
+
+
 def test_result_does_not_depend_on_chunks_or_threads(model, inputs, whole, monkeypatch):
     monkeypatch.setenv("UQCORE_DELTAWING_THREADS", "2")
     march = coupled.march

@@ -1,7 +1,8 @@
 """Time march of the coupled model on self-contained systems with known answers.
 
-The toy aerodynamics here is a small linear discrete-time recursion obeying the same
-``AeroRecursion`` protocol as the vortex lattice; it is a test fixture, not a model.
+The toy aerodynamics here is a small linear discrete-time recursion with the same
+``initial_state`` / ``output`` / ``advance`` / ``dense`` methods as the vortex lattice's
+``AeroRecursion`` (the march uses its dense form); it is a test fixture, not a model.
 """
 
 from __future__ import annotations
