@@ -5,6 +5,7 @@ Run from the repository root::
     python examples/benchmarks/bench_deltawing.py          # batch sizes and growth (~2 min)
     python examples/benchmarks/bench_deltawing.py --full   # plus the paper's 25 000 runs
     python examples/benchmarks/bench_deltawing.py --full --threads=2   # ... on 2 threads
+    python examples/benchmarks/bench_deltawing.py --cpu    # process CPU time, not wall
 
 Prints, side by side in one run, for the SIMD step kernel (the default, model option
 ``kernel="simd"``) and its per-sample scalar reference (``kernel="scalar"``): the
@@ -12,7 +13,8 @@ per-realization cost at batch 1, 100 and 5000 (2 s at 27 m/s, defaults: 3/10 mod
 rings, 3-chord wake), the paper's study of 5 speeds x 5000 thicknesses (``--full``), and
 the cost growth relative to the default with 10/50 modes and with a 20 x 20 (400-ring)
 lattice. Single process, one BLAS thread (the model's default); the machine is shared, so
-the load average is printed with the numbers.
+the load average is printed with the numbers (``--cpu`` times with the process's CPU time,
+which a loaded machine disturbs much less than the wall time; the thread table stays wall).
 """
 
 from __future__ import annotations
@@ -46,14 +48,19 @@ def both(pair: dict[str, DeltaWingModel], n: int, reps: int = 1) -> tuple[float,
 
 
 def cost(model: DeltaWingModel, n: int, speeds: list[float] | None = None, seed: int = 0) -> float:
-    """Wall time (s) of one evaluate() call on n realizations."""
+    """Wall time (s), or CPU time with ``--cpu``, of one evaluate() call on n realizations."""
     rng = np.random.default_rng(seed)
     speeds = speeds or [27.0]
     U = np.repeat(speeds, int(np.ceil(n / len(speeds))))[:n]
     inputs = {"thickness": rng.normal(0.0016, 0.00008, n), "velocity": U}
-    t = time.perf_counter()
+    clock = time.process_time if "--cpu" in sys.argv and threads() == 1 else time.perf_counter
+    t = clock()
     model.evaluate(inputs)
-    return time.perf_counter() - t
+    return clock() - t
+
+
+def threads() -> int:
+    return int(os.environ.get("UQCORE_DELTAWING_THREADS", "1"))
 
 
 def main() -> None:
