@@ -36,7 +36,7 @@ from uq_deltawing.geometry import (
     DeltaWingGeometry,
 )
 from uqcore.errors import UQInputError
-from uqcore.model import InputSpec, Model, OutputSpec
+from uqcore.model import InputSpec, Model, ModelOutputs, OutputSpec
 from uqcore.options import (
     DEFAULT_MAX_STEPS,
     as_bool,
@@ -124,6 +124,10 @@ class DeltaWingModel(Model):
     inplane
         ``"modes"`` (the paper: condensation on ``n_in_plane`` membrane modes) or
         ``"full"`` (condensation in the whole membrane FE space, the converged limit).
+    kernel
+        Step kernel of the time march: ``"simd"`` (vectorized over samples, the default)
+        or ``"scalar"`` (one loop per sample, its reference); the same results to
+        round-off, each bit-identical whatever the batch.
     """
 
     name = "delta-wing"
@@ -167,6 +171,7 @@ class DeltaWingModel(Model):
         record_history: bool = False,
         mesh: int | None = None,
         inplane: str = "modes",
+        kernel: str = "simd",
     ) -> None:
         o = "options."
         self.root_chord = as_float(root_chord, o + "root_chord", low=0.0, low_open=True)
@@ -199,6 +204,7 @@ class DeltaWingModel(Model):
         self.record_history = as_bool(record_history, o + "record_history")
         self.mesh = as_optional(mesh, as_int, o + "mesh", low=2, high=MAX_MESH)
         self.inplane = as_choice(inplane, o + "inplane", ("modes", "full"))
+        self.kernel = as_choice(kernel, o + "kernel", coupled.KERNELS)
         self._validate()
 
     def _validate(self) -> None:
@@ -347,6 +353,7 @@ class DeltaWingModel(Model):
             max_subiterations=self.max_subiterations,
             record=record,
             threads=threads_from_env(),
+            kernel=self.kernel,
         )
 
     def _evaluate(self, batch: dict[str, Array]) -> Mapping[str, Array]:
@@ -364,9 +371,7 @@ class DeltaWingModel(Model):
             out["time_history"] = np.arange(steps)[None, :] * res.dt[:, None]
             out["tip_history"] = res.tip_history.T.copy()
             out["q_history"] = res.q_history.transpose(1, 0, 2).copy()
-        result = _Outputs(out)
-        result.failures = dict(res.failures)
-        return result
+        return ModelOutputs(out, failures=res.failures)
 
     def flutter_speeds(self, thickness: Array, youngs_modulus: Array) -> tuple[Array, Array]:
         """Per-sample linear flutter speed (m/s) and frequency (Hz); NaN when none < 200 m/s."""
@@ -410,9 +415,3 @@ class DeltaWingModel(Model):
             },
             "air_density_kg_m3": self.air_density,
         }
-
-
-class _Outputs(dict):
-    """Raw outputs plus ``failures`` for :meth:`uqcore.model.Model.evaluate`."""
-
-    failures: dict[int, str]
