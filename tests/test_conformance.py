@@ -23,7 +23,6 @@ from uqcore.testing import (
     MODEL_CHECKS,
     SAMPLER_CHECKS,
     SURROGATE_CHECKS,
-    check_model_batch_equals_single,
     default_parameters,
 )
 
@@ -76,16 +75,9 @@ def test_every_registered_plugin_is_checked():
             assert type(obj) is registry.get(kind, name).cls
 
 
-BATCH_INVARIANCE = pytest.mark.xfail(
-    strict=False, reason="batch invariance lands with the deltawing branch"
-)
-
-
 @pytest.mark.parametrize(
     ("model", "check"),
-    _cases(
-        MODELS, MODEL_CHECKS, {("delta-wing", check_model_batch_equals_single): BATCH_INVARIANCE}
-    ),
+    _cases(MODELS, MODEL_CHECKS, {}),
 )
 def test_model_conforms(model, check):
     check(model)

@@ -37,6 +37,6 @@ def test_kernel_is_a_validated_model_option():
     from uqcore.errors import UQInputError
 
     assert DeltaWingModel().get_options()["kernel"] == "simd"
-    with pytest.raises(UQInputError, match=r"options\.kernel.*'simd', 'scalar'") as err:
+    with pytest.raises(UQInputError, match=r"options\.kernel.*simd, scalar") as err:
         DeltaWingModel(kernel="gpu")
     assert "\n" not in str(err.value)
