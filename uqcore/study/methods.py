@@ -178,7 +178,7 @@ def run_full(reference: Evaluation, outputs: Sequence[str]) -> MethodRun:
     entry: MethodEntry = {
         "kind": "model",
         "n_model_evaluations": reference.n_unique,
-        **failure_summary(reference.failures),  # type: ignore[typeddict-item]
+        **failure_summary(reference.failures),
     }
     notes = []
     if reference.failures:

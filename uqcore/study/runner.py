@@ -159,7 +159,10 @@ def run_plan(
         "study_hash": study.study_hash(),
         "model": {"name": study.model.name, "cache_key": plan.model.cache_key()},
         "random": [p.as_dict() for p in study.random],
-        "units": {s.name: s.unit for s in (*plan.model.inputs, *plan.model.outputs)},
+        "units": {
+            **{s.name: s.unit for s in plan.model.inputs},
+            **{s.name: s.unit for s in plan.model.outputs},
+        },
         "outputs": [o for o in plan.outputs if any(o in c["outputs"] for c in cases)],
         "exceedance_ci_method": f"{stats.CI_METHOD} {study.outputs.confidence:.0%}",
         "failure_rule": FAILURE_RULE,
@@ -197,7 +200,7 @@ def _training_summary(x: NDArray[np.float64], ev: Evaluation, plan: StudyPlan, o
         "n_unique": ev.n_unique,
         "inputs": {p.name: x[:, j] for j, p in enumerate(plan.study.random)},
         "outputs": {o: ev.outputs[o] for o in outputs},
-        **failure_summary(ev.failures),  # type: ignore[typeddict-item]
+        **failure_summary(ev.failures),
     }
     return summary
 
