@@ -8,9 +8,10 @@ from uq_samplers.montecarlo import RandomMonteCarlo
 from uq_surrogates.quadratic import QuadraticResponseSurface
 from uq_testmodels.ishigami import Ishigami
 
-from uqcore import testing
+from uqcore import hookimpl, testing
 from uqcore.errors import UQInputError
 from uqcore.model import InputSpec, Model, OutputSpec
+from uqcore.plugins import get_registry, reset_registry
 from uqcore.testing import CheckFailure
 
 
@@ -126,6 +127,21 @@ class Refuses(QuadraticResponseSurface):
         return super().fit(X, y)
 
 
+class _BrokenSurrogates:
+    """Registers the broken surrogates, so they can be saved by name (as a plugin would)."""
+
+    @hookimpl
+    def register_surrogates(self, register):
+        register("test-forgets-state", ForgetsState)
+
+
+@pytest.fixture
+def broken_registered():
+    get_registry().add_plugin(_BrokenSurrogates(), package="uqcore-tests")
+    yield
+    reset_registry()
+
+
 @pytest.mark.parametrize(
     ("surrogate", "check", "why"),
     [(FitReturnsNone(), testing.check_surrogate_fit_returns_self, "fit returned NoneType"),
@@ -133,7 +149,7 @@ class Refuses(QuadraticResponseSurface):
      (SetsPlainAttribute(), testing.check_surrogate_fit_returns_self, "without a trailing _"),
      (Refuses(), testing.check_surrogate_bad_input, "raised LinAlgError")],
 )  # fmt: skip
-def test_surrogate_checks_catch_broken_surrogates(surrogate, check, why):
+def test_surrogate_checks_catch_broken_surrogates(surrogate, check, why, broken_registered):
     pattern = rf"^{check.__name__}\({type(surrogate).__name__}\): .*{why}"
     with pytest.raises(CheckFailure, match=pattern):
         check(surrogate)

@@ -2,7 +2,10 @@
 
 The JSON files there were written by the study runner as it was before it was split into
 rooms (plan, evaluation, methods, results), so a test can show that the split left every
-statistic unchanged. ``python tests/study/reference_studies.py`` rewrites them (only do
+statistic unchanged. The two delta-wing files were rewritten once afterwards, when the time
+march became batch-invariant (fixed 64-sample tiles in every batched product): that moved
+the model's outputs, and so the statistics, by at most 1.5e-14 relative, and changed no
+count. ``python tests/study/reference_studies.py`` rewrites them (only do
 so on purpose: a change of the numbers is a change of results).
 """
 
