@@ -8,11 +8,14 @@ import uqcore
 from uq_testmodels.hopf import HopfOscillator
 from uq_testmodels.ishigami import Ishigami
 from uq_testmodels.jump import Jump
+from uq_testmodels.onset import Boundary4D, CurvedBoundary, SubcriticalOnset, SupercriticalOnset
 
 
 @uqcore.hookimpl
 def register_models(register: Callable[..., None]) -> None:
-    """Register ishigami, jump and hopf."""
+    """Register ishigami, jump, hopf and the analytic bifurcation models of onset.py."""
     register("ishigami", Ishigami)
     register("jump", Jump)
     register("hopf", HopfOscillator)
+    for cls in (SubcriticalOnset, SupercriticalOnset, CurvedBoundary, Boundary4D):
+        register(cls.name, cls)

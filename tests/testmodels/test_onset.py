@@ -1,0 +1,77 @@
+"""The analytic bifurcation models: exact P(y > L) and mean against a large Monte Carlo."""
+
+import numpy as np
+import pytest
+
+import uqcore
+from uqcore.errors import UQInputError
+from uqcore.params import RandomParameter
+
+MODELS = ("subcritical-onset", "supercritical-onset", "curved-boundary", "boundary-4d")
+
+
+def _normal_inputs(model, mean=1.0, std=0.1):
+    return [RandomParameter(n, "normal", {"mean": mean, "std": std}) for n in model.input_names()]
+
+
+def _sample(model, n, seed, mean=1.0, std=0.1):
+    X = mean + std * np.random.default_rng(seed).standard_normal((n, model.dim))
+    return X, model.evaluate({f"x{i + 1}": X[:, i] for i in range(model.dim)})["y"]
+
+
+@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize(("mean", "std"), [(1.0, 0.1), (1.02, 0.07)])
+def test_exact_statistics_match_monte_carlo(name, mean, std):
+    model = uqcore.load_model(name)
+    random = _normal_inputs(model, mean, std)
+    n = 200_000
+    _, y = _sample(model, n, seed=10 * MODELS.index(name) + int(100 * mean), mean=mean, std=std)
+    for level in (0.005, 0.5, 1.0, 1.25):
+        p = model.exceedance(level, random)
+        tol = 4.5 * np.sqrt(max(p * (1 - p), 1e-4) / n)
+        assert abs(np.mean(y > level) - p) < tol, (level, p)
+    assert abs(y.mean() - model.mean(random)) < 4.5 * y.std() / np.sqrt(n)
+
+
+def test_margin_and_boundary():
+    sub, sup = uqcore.load_model("subcritical-onset"), uqcore.load_model("supercritical-onset")
+    x = np.array([[1.05 - 1e-9], [1.05 + 1e-9]])
+    assert sub.margin(x) == pytest.approx([0, 0], abs=1e-7)
+    ys = sub.evaluate({"x1": x[:, 0]})["y"]
+    assert ys[0] < 0.01 and ys[1] == pytest.approx(1.0)  # a jump of the height
+    yp = sup.evaluate({"x1": x[:, 0]})["y"]
+    assert yp[0] == 0 and yp[1] < 1e-3  # continuous, a kink
+    # the curved boundary: m = 0 on a parabola in x1
+    curved = uqcore.load_model("curved-boundary")
+    z1 = np.linspace(-0.2, 0.2, 5)
+    x2 = 1 + (1 - 5 * z1 - 100 * z1**2) / 10
+    np.testing.assert_allclose(curved.margin(np.column_stack([1 + z1, x2])), 0, atol=1e-12)
+
+
+def test_level_inverse():
+    for name in MODELS:
+        model = uqcore.load_model(name)
+        for level in (0.003, 0.2, 0.9, 1.5):
+            m = model.margin_at(level)
+            assert model.response(m + 1e-9) > level >= model.response(m - 1e-9)
+
+
+@pytest.mark.parametrize(
+    ("options", "field"),
+    [
+        ({"onset": "hopf"}, "onset"),
+        ({"weights": [1.0, 2.0]}, "weights"),
+        ({"weights": [0.0]}, "weights"),
+        ({"curvature": "x"}, "curvature"),
+        ({"height": -1.0}, "height"),
+    ],
+)
+def test_bad_options(options, field):
+    with pytest.raises(UQInputError, match=rf"^model\.subcritical-onset\.{field}: "):
+        uqcore.load_model("subcritical-onset", **options)
+
+
+def test_exact_statistics_need_normal_inputs():
+    model = uqcore.load_model("curved-boundary")
+    with pytest.raises(UQInputError, match="^random: "):
+        model.exceedance(0.5, [RandomParameter("x1", "uniform", {"lower": 0, "upper": 2})])
