@@ -36,7 +36,13 @@ from sklearn.utils.validation import has_fit_parameter
 from uq_surrogates._validation import check_fit_data
 from uq_surrogates.change_point import search_level
 from uq_surrogates.quadratic import QuadraticResponseSurface, monomial_powers, polynomial_features
-from uq_surrogates.regions import AnchoredObjective, TwoRegionSurrogate, fallback_degree
+from uq_surrogates.regions import (
+    AnchoredObjective,
+    ExtrapolationObjective,
+    TwoRegionSurrogate,
+    check_boundary_estimate,
+    fallback_degree,
+)
 from uqcore.errors import UQInputError
 from uqcore.surrogate import Surrogate
 
@@ -91,6 +97,10 @@ class ChangeSurface(TwoRegionSurrogate):
         Inverse regularization of the classifier (large: nearly hard margin).
     n_grid
         Grid points per admissible gap in the level search.
+    boundary_estimate
+        ``"anchored"`` (step 6 of the paper, jointly with the direction), ``"midpoint"``
+        (middle of the admissible gap) or ``"extrapolate"`` (where the region-2 fit
+        reaches the threshold); the latter two keep the logistic-regression direction.
 
     Attributes
     ----------
@@ -118,6 +128,7 @@ class ChangeSurface(TwoRegionSurrogate):
         classifier_degree: int = 2,
         C: float = 1e4,
         n_grid: int = 15,
+        boundary_estimate: str = "anchored",
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -130,6 +141,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.classifier_degree = classifier_degree
         self.C = C
         self.n_grid = n_grid
+        self.boundary_estimate = boundary_estimate
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -197,6 +209,7 @@ class ChangeSurface(TwoRegionSurrogate):
         """Fit the threshold split, the boundary (jointly) and the regional surrogates."""
         X, y = check_fit_data(self, X, y)
         self._check_params(X)
+        estimate = check_boundary_estimate(self.boundary_estimate)
         specs = self._region_specs()
         d = X.shape[1]
         self.threshold_, region2 = self._split(y)
@@ -209,20 +222,25 @@ class ChangeSurface(TwoRegionSurrogate):
         if self._one_region(X, y, region2):
             return self
         V = self._coords(X)
-        V1 = V[~region2]
+        V1, V2 = V[~region2], V[region2]
         degs = self._region_degrees(int((~region2).sum()), int(region2.sum()), d)
         objective = AnchoredObjective(X, y, region2, self.threshold_, degs, self.anchor_region2)
         w_anchor = float(self.anchor_weight)
 
         if self.boundary == "power-law":
 
+            def project(Vk: NDArray[np.float64], t: float) -> NDArray[np.float64]:
+                return self._physical(Vk - (Vk @ self.direction_ - t)[:, None] * self.direction_)
+
             def anchors(t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-                Va = V1 - (V1 @ self.direction_ - t)[:, None] * self.direction_
-                return self._physical(Va), np.full(len(Va), w_anchor / len(Va))
+                return project(V1, t), np.full(len(V1), w_anchor / len(V1))
+
+            def boundary2(t: float) -> NDArray[np.float64]:
+                return project(V2, t)
 
             self.direction_ = self._logistic_direction(V, region2)
             penalty = 1e3 * (np.ptp(y) * np.sqrt(len(y)) + 1e-300)
-            search = self._informative(objective, anchors, V, region2)
+            search = estimate == "anchored" and self._informative(objective, anchors, V, region2)
 
             # directions w0 + B theta, B an orthonormal basis of the complement of w0
             w0 = self.direction_.copy()
@@ -257,7 +275,6 @@ class ChangeSurface(TwoRegionSurrogate):
                 self.direction_ = best / np.linalg.norm(best)
         else:
             self._fit_classifier(V, region2)
-            V2 = V[region2]
             nearest = np.argmin(((V1[:, None, :] - V2[None, :, :]) ** 2).sum(axis=2), axis=1)
 
             def anchors(t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -265,9 +282,21 @@ class ChangeSurface(TwoRegionSurrogate):
                 Va = Va[ok] if ok.any() else Va
                 return self._physical(Va), np.full(len(Va), w_anchor / len(Va))
 
-            search = self._informative(objective, anchors, V, region2)
+            near1 = np.argmin(((V2[:, None, :] - V1[None, :, :]) ** 2).sum(axis=2), axis=1)
+
+            def boundary2(t: float) -> NDArray[np.float64]:
+                Vb, ok = bisect_level(self._decision, V2, V1[near1], t)
+                return self._physical(Vb[ok] if ok.any() else Vb)
+
+            search = estimate == "anchored" and self._informative(objective, anchors, V, region2)
 
         fun = (lambda t: objective(*anchors(t))) if search else None
+        if estimate == "extrapolate":
+            n2 = int(region2.sum())
+            extrapolation = ExtrapolationObjective(
+                X[region2], y[region2], self.threshold_, fallback_degree(n2, d)
+            )
+            fun = lambda t: extrapolation(boundary2(t))  # noqa: E731
         result = search_level(self._decision(V), region2, fun, n_grid=2 * int(self.n_grid))
         self.level_ = float(result.level)
         self.side_ = int(result.side)

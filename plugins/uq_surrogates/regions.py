@@ -103,6 +103,45 @@ class AnchoredObjective:
         return float(np.sqrt(max(excess, 0.0)))
 
 
+BOUNDARY_ESTIMATES = ("anchored", "midpoint", "extrapolate")
+
+
+def check_boundary_estimate(value: object) -> str:
+    """Validate the ``boundary_estimate`` parameter (one of :data:`BOUNDARY_ESTIMATES`)."""
+    if value not in BOUNDARY_ESTIMATES:
+        raise UQInputError(
+            "surrogate.boundary_estimate",
+            f"unknown boundary estimate {value!r}",
+            f"use one of {', '.join(BOUNDARY_ESTIMATES)}",
+        )
+    return str(value)
+
+
+class ExtrapolationObjective:
+    """Where the region-2 branch, extrapolated, falls to the threshold on a candidate boundary.
+
+    The square of the post-bifurcation response is fitted by a polynomial ``g`` on the
+    region-2 points (no anchors): past a supercritical Hopf onset the squared amplitude
+    grows linearly in the bifurcation parameter (``r^2 = mu``), so ``g`` extrapolates
+    where ``y`` itself has a square-root kink. Calling it with boundary points ``Xa``
+    returns the rms of ``g(Xa) - threshold^2``; minimized over the admissible gap it puts
+    the boundary where the branch reaches the threshold (for a jump, whose branch stays
+    far above it, that is the gap's region-1 end).
+    """
+
+    def __init__(
+        self, X2: NDArray[np.float64], y2: NDArray[np.float64], threshold: float, degree: int
+    ) -> None:
+        from uq_surrogates.quadratic import QuadraticResponseSurface
+
+        self.model = QuadraticResponseSurface(degree=degree).fit(X2, y2 * np.abs(y2))
+        self.target = threshold * abs(threshold)
+
+    def __call__(self, Xa: NDArray[np.float64]) -> float:
+        r = self.model.predict(Xa) - self.target
+        return float(np.sqrt(np.mean(r * r)))
+
+
 class TwoRegionSurrogate(Surrogate):
     """Base of the two-region surrogates: prediction by region and regime statistics.
 

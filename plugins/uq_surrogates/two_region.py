@@ -19,7 +19,13 @@ from numpy.typing import ArrayLike, NDArray
 from uq_surrogates._validation import check_fit_data
 from uq_surrogates.change_point import search_level
 from uq_surrogates.quadratic import QuadraticResponseSurface
-from uq_surrogates.regions import AnchoredObjective, TwoRegionSurrogate
+from uq_surrogates.regions import (
+    AnchoredObjective,
+    ExtrapolationObjective,
+    TwoRegionSurrogate,
+    check_boundary_estimate,
+    fallback_degree,
+)
 from uqcore.errors import UQInputError
 
 
@@ -41,6 +47,12 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         supercritical bifurcation whose response grows continuously from the threshold).
     n_grid
         Grid points per admissible gap before Brent's method refines the best one.
+    boundary_estimate
+        Where in the admissible gap the boundary goes: ``"anchored"`` (the paper's step 6,
+        least squares with the threshold appended at the boundary), ``"midpoint"`` (the
+        middle of the gap between the nearest region-1 and region-2 points) or
+        ``"extrapolate"`` (where the region-2 fit, extrapolated, reaches the threshold: a
+        supercritical branch growing continuously from zero).
 
     Attributes
     ----------
@@ -67,12 +79,14 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         anchor_weight: float = 1.0,
         anchor_region2: bool = False,
         n_grid: int = 25,
+        boundary_estimate: str = "anchored",
     ) -> None:
         self.threshold = threshold
         self.threshold_fraction = threshold_fraction
         self.anchor_weight = anchor_weight
         self.anchor_region2 = anchor_region2
         self.n_grid = n_grid
+        self.boundary_estimate = boundary_estimate
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics: 6 in 1-D, 12 in 2-D (the paper used 8 and 15 points)."""
@@ -121,6 +135,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
     def fit(self, X: ArrayLike, y: ArrayLike) -> TwoRegionQuadratic:
         """Fit the threshold split, the boundary and the two regional quadratics."""
         X, y = check_fit_data(self, X, y)
+        estimate = check_boundary_estimate(self.boundary_estimate)
         d = X.shape[1]
         if d > 2:
             raise UQInputError(
@@ -146,7 +161,19 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         fun = None
         objective = AnchoredObjective(X, y, region2, self.threshold_, degs, self.anchor_region2)
         middle = search_level(self._score(X), region2, None).level
-        if self.anchor_weight > 0 and objective.informative(self._anchors(X1, middle)[0]):
+        if estimate == "extrapolate":
+            extrapolation = ExtrapolationObjective(
+                X2, y2, self.threshold_, fallback_degree(len(y2), d)
+            )
+
+            def fun(t: float) -> float:
+                return extrapolation(self._anchors(X2, t)[0])
+
+        elif (
+            estimate == "anchored"
+            and self.anchor_weight > 0
+            and objective.informative(self._anchors(X1, middle)[0])
+        ):
 
             def fun(t: float) -> float:
                 return objective(*self._anchors(X1, t))

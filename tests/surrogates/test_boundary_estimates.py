@@ -1,0 +1,74 @@
+"""boundary_estimate: the paper's anchored step 6, the gap midpoint, region-2 extrapolation."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+import uqcore
+from uqcore.errors import UQInputError
+
+# the nearest region-1 / region-2 training points are 1.0 and 1.14; the onset is at 1.05
+X_GAP = np.array([0.8, 0.88, 0.95, 1.0, 1.14, 1.2, 1.27, 1.35])[:, None]
+
+
+def _fit(model_name, surrogate, **params):
+    model = uqcore.load_model(model_name)
+    y = model.evaluate({"x1": X_GAP[:, 0]})["y"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fitted = uqcore.load_surrogate(surrogate, **params).fit(X_GAP, y)
+    return model, fitted
+
+
+def _change_point(s):
+    if hasattr(s, "change_point_"):
+        return s.change_point_
+    return s.level_value_ * s.reference_[0]  # the 1-D power law x / reference = level
+
+
+@pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
+def test_extrapolation_finds_a_supercritical_onset(surrogate):
+    model, s = _fit("supercritical-onset", surrogate, boundary_estimate="extrapolate")
+    # where sqrt(10 (x - 1.05)) reaches the threshold, from the region-2 branch alone
+    exact = 1.0 + (model.margin_at(s.threshold_) + 0.5) / 10.0
+    assert _change_point(s) == pytest.approx(exact, abs=1e-6)
+    _, anchored = _fit("supercritical-onset", surrogate)
+    assert abs(_change_point(anchored) - exact) > 0.08  # the paper's region-2-end bias
+
+
+def test_midpoint_is_the_middle_of_the_gap():
+    _, s = _fit("subcritical-onset", "two-region-quadratic", boundary_estimate="midpoint")
+    assert s.change_point_ == pytest.approx(1.07, abs=1e-12)
+    _, anchored = _fit("subcritical-onset", "two-region-quadratic")
+    assert anchored.change_point_ == pytest.approx(1.14, abs=1e-6)
+    assert anchored.get_params()["boundary_estimate"] == "anchored"  # the paper's default
+
+
+def test_extrapolating_a_jump_ends_at_the_region1_side():
+    _, s = _fit("subcritical-onset", "two-region-quadratic", boundary_estimate="extrapolate")
+    assert s.change_point_ == pytest.approx(1.0, abs=1e-6)
+
+
+def test_two_dimensional_midpoint_beats_anchored_on_the_curved_boundary():
+    model = uqcore.load_model("curved-boundary")
+    rng = np.random.default_rng(3)
+    X = 1 + 0.1 * rng.standard_normal((15, 2))
+    y = model.evaluate({"x1": X[:, 0], "x2": X[:, 1]})["y"]
+    X_mc = 1 + 0.1 * rng.standard_normal((20000, 2))
+    true = model.margin(X_mc) > 0
+    correct = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for estimate in ("anchored", "midpoint"):
+            s = uqcore.load_surrogate(
+                "change-surface", boundary="classifier", boundary_estimate=estimate
+            ).fit(X, y)
+            correct[estimate] = np.mean((s.region_of(X_mc) == 2) == true)
+    assert correct["midpoint"] > correct["anchored"] > 0.8
+
+
+@pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
+def test_unknown_boundary_estimate(surrogate):
+    with pytest.raises(UQInputError, match=r"^surrogate\.boundary_estimate: .*use one of"):
+        _fit("subcritical-onset", surrogate, boundary_estimate="middle")
