@@ -85,6 +85,68 @@ class Surrogate(RegressorMixin, BaseEstimator):
         """
         return None
 
+    # -- adaptive design and the surrogate's own error ------------------------------------
+    def suggest(
+        self,
+        X: ArrayLike,
+        y: ArrayLike,
+        candidates: ArrayLike,
+        n: int = 1,
+        levels: ArrayLike | None = None,
+    ) -> NDArray[np.int64]:
+        """Indices of the ``n`` candidates to run the full model at next.
+
+        Fits the surrogate to ``(X, y)`` first (afterwards it is fitted as by
+        ``fit(X, y)``). ``candidates`` are Monte Carlo samples of the inputs, so counts of
+        candidates are input probability; ``levels`` are the output levels ``L`` of the
+        exceedance probabilities ``P(y > L)`` the study asks for (surrogates may ignore
+        them). The default is space-filling: greedy maximin distance to ``X`` and earlier
+        picks, in coordinates standardized by the candidates. Subclasses override it to
+        place runs where their statistics are least certain.
+        """
+        from uqcore.design_criteria import check_batch, maximin_indices
+
+        self.fit(X, y)
+        return maximin_indices(X, candidates, check_batch(n))
+
+    def statistic_intervals(
+        self,
+        X: ArrayLike,
+        y: ArrayLike,
+        X_mc: ArrayLike,
+        levels: ArrayLike = (),
+        confidence: float = 0.95,
+    ) -> dict[str, Any]:
+        """Intervals for the mean, std and ``P(y > L)`` of the surrogate over ``X_mc``.
+
+        ``(X, y)`` is the training data the surrogate was fitted to (it is not changed).
+        The default is the jackknife: leave-one-out refits of a clone give the variance of
+        each statistic, plus the Monte Carlo variance of ``X_mc``; the interval is the
+        estimate +- ``z`` standard deviations. Returns ``{"confidence", "method", "mean":
+        {"estimate", "interval"}, "std": {...}, "exceedance": [{"level", "estimate",
+        "interval"}, ...]}``.
+        """
+        from sklearn.base import clone
+
+        from uqcore import surrogate_error as se
+
+        X, y, X_mc, levels, z = se.interval_inputs(X, y, X_mc, levels, confidence)
+        f = self.predict(X_mc)
+        estimate = se.statistics_vector(f, levels)
+        replicates = []
+        for i in range(len(y)):
+            keep = np.arange(len(y)) != i
+            try:
+                model = clone(self).fit(X[keep], y[keep])
+            except UQInputError:
+                continue  # too few points left for this surrogate
+            replicates.append(se.statistics_vector(model.predict(X_mc), levels))
+        sd = np.sqrt(
+            se.jackknife_variance(np.array(replicates)) + se.monte_carlo_sd(f, levels) ** 2
+        )
+        return se.report(estimate, estimate - z * sd, estimate + z * sd, levels, confidence,
+                         "jackknife")  # fmt: skip
+
     # -- persistence -------------------------------------------------------------------
     def _get_state(self) -> dict[str, Any]:
         return {k: v for k, v in vars(self).items() if k.endswith("_") and not k.startswith("_")}

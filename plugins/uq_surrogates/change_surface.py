@@ -170,8 +170,25 @@ class ChangeSurface(TwoRegionSurrogate):
         F = polynomial_features(V, self.powers_)[:, 1:]
         return ((F - self.fcenter_) / self.fscale_) @ self.direction_
 
+    def _signed_score(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.side_ * (self._decision(self._coords(X)) - self.level_)
+
     def _boundary_side(self, X: NDArray[np.float64]) -> NDArray[np.bool_]:
-        return self.side_ * (self._decision(self._coords(X)) - self.level_) > 0
+        return self._signed_score(X) > 0
+
+    def _anchor_set(
+        self, X: NDArray[np.float64], region2: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        V = self._coords(X)
+        V1, V2 = V[~region2], V[region2]
+        t = self.level_
+        if self.boundary == "power-law":
+            Va = V1 - (V1 @ self.direction_ - t)[:, None] * self.direction_
+        else:
+            nearest = np.argmin(((V1[:, None, :] - V2[None, :, :]) ** 2).sum(axis=2), axis=1)
+            Va, ok = bisect_level(self._decision, V1, V2[nearest], t)
+            Va = Va[ok] if ok.any() else Va
+        return self._physical(Va), np.full(len(Va), float(self.anchor_weight) / len(Va))
 
     # -- fit ---------------------------------------------------------------------------
     def _check_params(self, X: NDArray[np.float64]) -> None:

@@ -25,6 +25,25 @@ from uq_surrogates._validation import check_predict_data
 from uq_surrogates.quadratic import monomial_powers, polynomial_features, weighted_lstsq
 from uqcore.errors import UQInputError
 from uqcore.surrogate import Surrogate
+from uqcore.surrogate_error import jackknife_variance
+
+GAP_TOLERANCE = 0.002  # boundary band probability below which suggest stops bisecting
+FILL_BELOW = 0.1  # band probability below which a short region is filled first
+
+
+def _complete(
+    chosen: NDArray[np.int64], X: NDArray[np.float64], C: NDArray[np.float64], n: int
+) -> NDArray[np.int64]:
+    """``chosen`` topped up to ``n`` candidates by maximin (when a pool ran short)."""
+    from uqcore.design_criteria import maximin_indices
+
+    chosen = np.asarray(chosen, dtype=np.int64)[:n]
+    if len(chosen) >= n:
+        return chosen
+    pool = np.ones(len(C), bool)
+    pool[chosen] = False
+    more = maximin_indices(np.vstack([X, C[chosen]]), C, n - len(chosen), pool=pool)
+    return np.concatenate([chosen, more])
 
 
 class OneRegionWarning(UserWarning):
@@ -157,6 +176,16 @@ class TwoRegionSurrogate(Surrogate):
         """The fitted boundary as a JSON-able dict."""
         raise NotImplementedError
 
+    def _signed_score(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Boundary score relative to the fitted level, positive in region 2."""
+        raise NotImplementedError
+
+    def _anchor_set(
+        self, X: NDArray[np.float64], region2: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The boundary anchors (points, weights) the fit appended, at the fitted level."""
+        raise NotImplementedError
+
     # -- helpers for fit ---------------------------------------------------------------
     def _split(self, y: NDArray[np.float64]) -> tuple[float, NDArray[np.bool_]]:
         if self.threshold is None:
@@ -253,6 +282,203 @@ class TwoRegionSurrogate(Surrogate):
             "probability_region2": stats["region2"]["probability"],
             "regions": stats,
         }
+
+    # -- adaptive design and the surrogate's own error ------------------------------------
+    def _gap(self, X: NDArray[np.float64], y: NDArray[np.float64]) -> tuple[float, float]:
+        """Plausible range of the boundary in signed-score units: from the nearest
+        (correctly classified) region-1 training point to the nearest region-2 one."""
+        s = self._signed_score(X)
+        r2 = y > self.threshold_
+        below = s[~r2 & (s <= 0)]
+        above = s[r2 & (s > 0)]
+        lo = float(below.max()) if below.size else float(min(s.min(), 0.0))
+        hi = float(above.min()) if above.size else float(max(s.max(), 0.0))
+        return lo, hi
+
+    def _regional_training(
+        self, X: NDArray[np.float64], y: NDArray[np.float64]
+    ) -> list[tuple[NDArray, NDArray, NDArray, int]]:
+        """Per region the (X, y, weights, number of training points) its model was fit to."""
+        region2 = y > self.threshold_
+        Xa, wa = self._anchor_set(X, region2) if self.anchor_weight > 0 else (X[:0], y[:0])
+        out = []
+        for k, mask in enumerate((~region2, region2)):
+            Xk, yk, wk = X[mask], y[mask], np.ones(int(mask.sum()))
+            if len(Xa) and (k == 0 or self.anchor_region2):
+                Xk = np.vstack([Xk, Xa])
+                yk = np.concatenate([yk, np.full(len(Xa), self.threshold_)])
+                wk = np.concatenate([wk, wa])
+            out.append((Xk, yk, wk, int(mask.sum())))
+        return out
+
+    def _leave_one_out_models(self, X: NDArray[np.float64], y: NDArray[np.float64]):
+        """``(region, model)`` for each training point left out of its regional fit.
+
+        The boundary stays where it is; folds that leave fewer points than the regional
+        model's coefficients are skipped.
+        """
+        from sklearn.base import clone
+        from sklearn.utils.validation import has_fit_parameter
+
+        for k, (Xk, yk, wk, n_train) in enumerate(self._regional_training(X, y)):
+            model = self.models_[k]
+            if len(yk) - 1 < model.n_coefficients(X.shape[1]):
+                continue
+            for i in range(n_train):
+                keep = np.arange(len(yk)) != i
+                refit = clone(model)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    if has_fit_parameter(refit, "sample_weight"):
+                        refit.fit(Xk[keep], yk[keep], sample_weight=wk[keep])
+                    else:
+                        Xu, idx = np.unique(Xk[keep], axis=0, return_index=True)
+                        refit.fit(Xu, yk[keep][idx])
+                yield k, refit
+
+    def suggest(
+        self,
+        X: ArrayLike,
+        y: ArrayLike,
+        candidates: ArrayLike,
+        n: int = 1,
+        levels: ArrayLike | None = None,
+    ) -> NDArray[np.int64]:
+        """Candidates where the boundary, then the regional fits, are least certain.
+
+        Fits to ``(X, y)``, then per batch, in this order: (1) if candidates lie between
+        the nearest region-1 and region-2 training points (the boundary's plausible
+        range) with probability above ``GAP_TOLERANCE``: bisect that probability mass (1-D:
+        the candidates at its quantiles ``j / (n + 1)``; n-D: density-weighted maximin
+        among the middle half of the band, a classifier margin); (2) if a region has too
+        few points for a full quadratic and the band holds under ``FILL_BELOW`` of the
+        probability: maximin in that region; (3) with ``levels`` above the threshold: the
+        candidates most likely on the wrong side of a level, ``Phi(-|f - L| / s)`` with
+        ``s`` the jackknife spread of the regional fits, times the distance to the design;
+        (4) otherwise space-filling (the base class default).
+        """
+        from uqcore.design_criteria import check_batch, maximin_indices, standardizer
+
+        n = check_batch(n)
+        X, y = np.asarray(X, dtype=float), np.asarray(y, dtype=float)
+        if len(y) < self.n_coefficients(X.shape[1]):
+            return maximin_indices(X, candidates, n)  # too few runs to fit: fill space first
+        self.fit(X, y)
+        C = check_predict_data(self, candidates)
+        if self.single_region_:
+            return maximin_indices(X, C, n)
+        s_c = self._signed_score(C)
+        lo, hi = self._gap(X, y)
+        in_gap = (s_c > lo) & (s_c < hi)
+        p_gap = float(in_gap.mean())
+        d = X.shape[1]
+        density = np.exp(-0.25 * np.sum(standardizer(C)(C) ** 2, axis=1))
+        counts = [int((y <= self.threshold_).sum()) + int(self.anchor_weight > 0),
+                  int((y > self.threshold_).sum())]  # fmt: skip
+        short = [k for k in (0, 1) if counts[k] <= comb(d + 2, 2)]
+        if short and p_gap < FILL_BELOW:
+            pool = s_c > 0 if short[-1] == 1 else s_c <= 0
+            return _complete(maximin_indices(X, C, n, pool=pool, weight=density), X, C, n)
+        # probability in doubt: the boundary band (half of it), and near the levels
+        doubt = np.zeros(len(C))
+        levels = [float(L) for L in ([] if levels is None else levels)]
+        levels = [L for L in levels if L > self.threshold_]
+        if levels:
+            doubt = self._level_doubt(X, y, C, s_c > 0, levels)
+        if p_gap > GAP_TOLERANCE and 0.5 * p_gap >= doubt.mean():
+            band = np.flatnonzero(in_gap)
+            if d == 1:
+                order = band[np.argsort(s_c[band], kind="stable")]
+                picks = order[((np.arange(n) + 1) * len(order)) // (n + 1)]
+                return _complete(np.unique(picks), X, C, n)
+            q1, q3 = np.quantile(s_c[band], [0.25, 0.75])
+            middle = in_gap & (s_c >= q1) & (s_c <= q3)
+            return _complete(maximin_indices(X, C, n, pool=middle, weight=density), X, C, n)
+        if doubt.max() > 0:
+            return maximin_indices(X, C, n, weight=doubt + 1e-300)
+        return maximin_indices(X, C, n)
+
+    def _level_doubt(self, X, y, C, in2, levels) -> NDArray[np.float64]:
+        """``Phi(-min_L |f - L| / s)`` at the candidates: the chance that the surrogate
+        puts a candidate on the wrong side of a level, ``s`` the jackknife spread of the
+        regional fits (zero where a regional fit interpolates its points)."""
+        from scipy import stats
+
+        f = self.predict(C)
+        replicates: dict[int, list] = {0: [], 1: []}
+        for k, model in self._leave_one_out_models(X, y):
+            mask = in2 if k else ~in2
+            replicates[k].append(model.predict(C[mask]) if mask.any() else np.empty(0))
+        spread = np.zeros(len(C))
+        for k, reps in replicates.items():
+            mask = in2 if k else ~in2
+            if len(reps) > 1 and mask.any():
+                spread[mask] = np.sqrt(jackknife_variance(np.array(reps)))
+        u = np.min([np.abs(f - L) for L in levels], axis=0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(spread > 0, stats.norm.cdf(-u / spread), 0.0)
+
+    def _lower_degree_prediction(self, X, y, k, X_mc) -> NDArray[np.float64] | None:
+        """Region ``k``'s polynomial refitted one degree lower, at ``X_mc`` (None if degree 0)."""
+        from uq_surrogates.quadratic import QuadraticResponseSurface
+
+        degree = getattr(self.models_[k], "degree", 2)
+        if not isinstance(degree, (int, np.integer)) or degree < 1:
+            return None
+        Xk, yk, wk, _ = self._regional_training(X, y)[k]
+        lower = QuadraticResponseSurface(degree=int(degree) - 1).fit(Xk, yk, sample_weight=wk)
+        return lower.predict(X_mc)
+
+    def statistic_intervals(
+        self,
+        X: ArrayLike,
+        y: ArrayLike,
+        X_mc: ArrayLike,
+        levels: ArrayLike = (),
+        confidence: float = 0.95,
+    ) -> dict[str, Any]:
+        """Intervals from the boundary's plausible range and the regional fits' jackknife.
+
+        The boundary level moves over the gap between the nearest region-1 and region-2
+        training points (its direction fixed); the range of each statistic over those
+        boundaries is widened by ``z`` times the root of the jackknife variance of the
+        regional fits (leave-one-out, boundary fixed, summed over the regions) plus the
+        Monte Carlo variance of ``X_mc``. See :meth:`Surrogate.statistic_intervals`.
+        """
+        from uqcore import surrogate_error as se
+
+        if self.single_region_:
+            return super().statistic_intervals(X, y, X_mc, levels, confidence)
+        X, y, X_mc, levels, z = se.interval_inputs(X, y, X_mc, levels, confidence)
+        X_mc = check_predict_data(self, X_mc)
+        s = self._signed_score(X_mc)
+        f = [self.models_[0].predict(X_mc), self.models_[1].predict(X_mc)]
+        estimate = se.statistics_vector(np.where(s > 0, f[1], f[0]), levels)
+        lo, hi = self._gap(X, y)
+        moved = np.array(
+            [se.statistics_vector(np.where(s > t, f[1], f[0]), levels)
+             for t in np.linspace(lo, hi, 21)]
+        )  # fmt: skip
+        replicates: dict[int, list] = {0: [], 1: []}
+        for k, model in self._leave_one_out_models(X, y):
+            g = list(f)
+            g[k] = model.predict(X_mc)
+            replicates[k].append(se.statistics_vector(np.where(s > 0, g[1], g[0]), levels))
+        var = se.monte_carlo_sd(np.where(s > 0, f[1], f[0]), levels) ** 2
+        for k, reps in replicates.items():
+            if len(reps) > 1:
+                var = var + se.jackknife_variance(np.array(reps))
+            else:  # the regional fit interpolates: compare with one degree lower instead
+                g = list(f)
+                g[k] = self._lower_degree_prediction(X, y, k, X_mc)
+                if g[k] is not None:
+                    other = se.statistics_vector(np.where(s > 0, g[1], g[0]), levels)
+                    moved = np.vstack([moved, other])
+        sd = np.sqrt(var)
+        lower = np.minimum(moved.min(axis=0), estimate) - z * sd
+        upper = np.maximum(moved.max(axis=0), estimate) + z * sd
+        return se.report(estimate, lower, upper, levels, confidence,
+                         "boundary range + regional jackknife")  # fmt: skip
 
     # -- persistence: models_ holds Surrogates, encoded by the base class ---------------
     def _set_state(self, state: dict[str, Any]) -> None:

@@ -109,10 +109,18 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         U = U - 0.5 * (U.sum(axis=1) - t)[:, None]
         return self.reference_ * np.exp(U), np.full(len(X1), w / len(X1))
 
-    def _boundary_side(self, X: NDArray[np.float64]) -> NDArray[np.bool_]:
+    def _signed_score(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
         if X.shape[1] == 2 and (X <= 0).any():
             raise UQInputError("X", "the change line x~ y~ = a^2 needs positive inputs")
-        return self.side_ * (self._score(X) - self.level_) > 0
+        return self.side_ * (self._score(X) - self.level_)
+
+    def _boundary_side(self, X: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return self._signed_score(X) > 0
+
+    def _anchor_set(
+        self, X: NDArray[np.float64], region2: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return self._anchors(X[~region2], self.level_)
 
     def boundary_info(self) -> dict[str, Any]:
         if self.single_region_:
