@@ -121,3 +121,85 @@ class GaussianProcess(Surrogate):
         return self._fitted_regressor().predict(
             (X - self.center_) / self.scale_, return_std=return_std
         )
+
+    # -- adaptive design and the surrogate's own error ------------------------------------
+    def suggest(
+        self,
+        X: ArrayLike,
+        y: ArrayLike,
+        candidates: ArrayLike,
+        n: int = 1,
+        levels: ArrayLike | None = None,
+    ) -> NDArray[np.int64]:
+        """AK-MCS: the candidates of least ``U = min_L |mu - L| / sigma`` (Echard et al. 2011).
+
+        ``U`` is the number of posterior standard deviations between the GP mean and the
+        nearest level; the candidate of least ``U`` is the one most likely classified on
+        the wrong side of a level. Without ``levels``: the largest posterior standard
+        deviation. A batch ``n > 1`` adds each pick with its posterior mean as if observed
+        ("kriging believer", hyperparameters fixed) before the next one.
+        """
+        from uqcore.design_criteria import check_batch
+
+        n = check_batch(n)
+        self.fit(X, y)
+        Z = (check_predict_data(self, candidates) - self.center_) / self.scale_
+        levels = [] if levels is None else [float(L) for L in levels]
+        gpr = self._fitted_regressor()
+        Zb, yb = self.Z_train_, self.y_train_
+        chosen: list[int] = []
+        for j in range(n):
+            mu, sd = gpr.predict(Z, return_std=True)
+            if levels:
+                gap = np.min([np.abs(mu - L) for L in levels], axis=0)
+                crit = -gap / np.maximum(sd, 1e-300)
+            else:
+                crit = sd.copy()
+            crit[chosen] = -np.inf
+            k = int(np.argmax(crit))
+            chosen.append(k)
+            if j < n - 1:
+                Zb, yb = np.vstack([Zb, Z[k]]), np.append(yb, mu[k])
+                gpr = self._regressor(Z.shape[1], self.theta_).fit(Zb, yb)
+        return np.asarray(chosen, dtype=np.int64)
+
+    def statistic_intervals(
+        self,
+        X: ArrayLike,
+        y: ArrayLike,
+        X_mc: ArrayLike,
+        levels: ArrayLike = (),
+        confidence: float = 0.95,
+        n_paths: int = 300,
+        n_subset: int = 500,
+    ) -> dict:
+        """Intervals from the GP posterior.
+
+        ``P(y > L)``: between the fractions of ``X_mc`` with ``mu - z sigma > L`` and
+        ``mu + z sigma > L`` (the bounds of Dubourg et al. and AK-MCS). Mean and std: the
+        quantiles of those statistics over ``n_paths`` posterior sample paths on a fixed
+        random subset of ``n_subset`` points of ``X_mc``, shifted to the estimate. Both
+        are widened by the Monte Carlo error of ``X_mc``. See
+        :meth:`Surrogate.statistic_intervals`.
+        """
+        from uqcore import surrogate_error as se
+
+        X, y, X_mc, levels, z = se.interval_inputs(X, y, X_mc, levels, confidence)
+        mu, sd = self.predict(X_mc, return_std=True)
+        estimate = se.statistics_vector(mu, levels)
+        mc = se.monte_carlo_sd(mu, levels)
+        lower, upper = estimate - z * mc, estimate + z * mc
+        for j, L in enumerate(levels):
+            lower[2 + j] = np.mean(mu - z * sd > L) - z * mc[2 + j]
+            upper[2 + j] = np.mean(mu + z * sd > L) + z * mc[2 + j]
+        rng = np.random.default_rng(0)
+        sub = X_mc[rng.choice(len(X_mc), min(len(X_mc), int(n_subset)), replace=False)]
+        paths = self._fitted_regressor().sample_y(
+            (sub - self.center_) / self.scale_, int(n_paths), random_state=0
+        )
+        alpha = 0.5 * (1 - confidence)
+        for k, values in enumerate((paths.mean(axis=0), paths.std(axis=0, ddof=1))):
+            q_lo, q_mid, q_hi = np.quantile(values, [alpha, 0.5, 1 - alpha])
+            lower[k] -= q_mid - q_lo
+            upper[k] += q_hi - q_mid
+        return se.report(estimate, lower, upper, levels, confidence, "gp posterior")

@@ -390,7 +390,8 @@ class TwoRegionSurrogate(Surrogate):
             if d == 1:
                 order = band[np.argsort(s_c[band], kind="stable")]
                 picks = order[((np.arange(n) + 1) * len(order)) // (n + 1)]
-                return _complete(np.unique(picks), X, C, n)
+                unique = np.array(list(dict.fromkeys(picks.tolist())), dtype=np.int64)
+                return _complete(unique, X, C, n)
             q1, q3 = np.quantile(s_c[band], [0.25, 0.75])
             middle = in_gap & (s_c >= q1) & (s_c <= q3)
             return _complete(maximin_indices(X, C, n, pool=middle, weight=density), X, C, n)

@@ -1,0 +1,132 @@
+"""Adaptive (sequential) designs against fixed LHS on the analytic bifurcation models.
+
+For each model of ``uq_testmodels/onset.py`` (exact P(y > L) by quadrature) and each of
+``--designs`` random Latin hypercube designs (seeds 0, 1, ...):
+
+- **fixed**: an LHS of the full budget, fitted once;
+- **adaptive**: an LHS of the surrogate's minimum size (its coefficient count), then a
+  simple loop -- ``suggest`` one point among the Monte Carlo candidates, run the model
+  there, repeat -- until the budget is spent (the study runner's loop comes later).
+
+Budgets: the paper's 8 runs (1-D) and 15 runs (2-D); 40 in 4-D, the same ratio of runs to
+two-quadratic coefficients as the paper's 2-D study (15 / 12 = 1.25, 4-D: 1.33 x 30). The
+inputs are independent N(1, 0.1). Reported per (model, method, design): the median and
+90th percentile over designs and levels of |P_surrogate - P_exact|, P_surrogate computed
+on ``--mc`` Monte Carlo samples (the same samples are the candidates), and the coverage
+and mean width of the surrogate's 95% interval (``statistic_intervals``) for P_exact.
+
+Run:  python examples/benchmarks/bench_adaptive_analytic.py [--designs 20] [--mc 40000]
+      [--models subcritical-onset ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+from scipy import stats
+from scipy.stats import qmc
+
+import uqcore
+from uqcore.params import RandomParameter
+
+CASES = {
+    # model: (budget, levels, [(label, surrogate, params), ...])
+    "subcritical-onset": (8, (0.5, 1.25), [
+        ("two-region (anchored)", "two-region-quadratic", {}),
+        ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
+        ("gp", "gp", {}),
+    ]),
+    "supercritical-onset": (8, (0.5, 1.0), [
+        ("two-region (anchored)", "two-region-quadratic", {}),
+        ("two-region (extrapolate)", "two-region-quadratic",
+         {"boundary_estimate": "extrapolate"}),
+        ("gp", "gp", {}),
+    ]),
+    "curved-boundary": (15, (0.5, 1.25), [
+        ("two-region (anchored)", "two-region-quadratic", {}),
+        ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
+        ("change-surface classifier (midpoint)", "change-surface",
+         {"boundary": "classifier", "boundary_estimate": "midpoint"}),
+        ("gp", "gp", {}),
+    ]),
+    "boundary-4d": (40, (0.5, 1.0), [
+        ("change-surface (anchored)", "change-surface", {}),
+        ("change-surface (midpoint)", "change-surface", {"boundary_estimate": "midpoint"}),
+        ("gp", "gp", {}),
+    ]),
+}  # fmt: skip
+MEAN, STD = 1.0, 0.1
+
+
+def lhs(d: int, n: int, seed: int) -> np.ndarray:
+    """A Latin hypercube of ``n`` points mapped to N(MEAN, STD) inputs."""
+    return MEAN + STD * stats.norm.ppf(qmc.LatinHypercube(d=d, seed=seed).random(n))
+
+
+def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive):
+    """Fit on one design (fixed or sequential); the errors and intervals of P(y > L)."""
+    d = model.dim
+
+    def full(X):
+        return model.evaluate({f"x{i + 1}": X[:, i] for i in range(d)})["y"]
+
+    s = uqcore.load_surrogate(surrogate, **params)
+    if adaptive:
+        n0 = max(s.n_coefficients(d), d + 2)
+        X = lhs(d, n0, seed)
+        y = full(X)
+        while len(y) < budget:
+            idx = s.suggest(X, y, X_mc, 1, levels=levels)
+            X = np.vstack([X, X_mc[idx]])
+            y = np.concatenate([y, full(X_mc[idx])])
+    else:
+        X = lhs(d, budget, seed)
+        y = full(X)
+    s.fit(X, y)
+    intervals = s.statistic_intervals(X, y, X_mc, levels)
+    return X, [(e["estimate"], e["interval"]) for e in intervals["exceedance"]]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--designs", type=int, default=20)
+    ap.add_argument("--mc", type=int, default=40_000)
+    ap.add_argument("--models", nargs="*", default=list(CASES))
+    args = ap.parse_args()
+    warnings.simplefilter("ignore")
+    print("| model (budget) | surrogate | design | median err | p90 err | coverage | "
+          "mean width | s/design |")  # fmt: skip
+    print("|---|---|---|---:|---:|---:|---:|---:|")
+    for name in args.models:
+        budget, levels, methods = CASES[name]
+        model = uqcore.load_model(name)
+        random = [RandomParameter(n, "normal", {"mean": MEAN, "std": STD}) for n in
+                  model.input_names()]  # fmt: skip
+        exact = [model.exceedance(L, random) for L in levels]
+        X_mc = MEAN + STD * np.random.default_rng(12345).standard_normal((args.mc, model.dim))
+        for label, surrogate, params in methods:
+            for adaptive in (False, True):
+                errors, covered, widths = [], [], []
+                t0 = time.perf_counter()
+                for seed in range(args.designs):
+                    _, results = run_design(
+                        model, surrogate, params, budget, levels, seed, X_mc, adaptive
+                    )
+                    for p_exact, (p, (lo, hi)) in zip(exact, results):
+                        errors.append(abs(p - p_exact))
+                        covered.append(lo <= p_exact <= hi)
+                        widths.append(hi - lo)
+                dt = (time.perf_counter() - t0) / args.designs
+                print(
+                    f"| {name} ({budget}) | {label} | {'adaptive' if adaptive else 'LHS'} | "
+                    f"{np.median(errors):.4f} | {np.quantile(errors, 0.9):.4f} | "
+                    f"{np.mean(covered):.2f} | {np.mean(widths):.3f} | {dt:.1f} |",
+                    flush=True,
+                )
+
+
+if __name__ == "__main__":
+    main()
