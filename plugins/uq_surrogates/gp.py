@@ -171,7 +171,7 @@ class GaussianProcess(Surrogate):
         levels: ArrayLike = (),
         confidence: float = 0.95,
         n_paths: int = 300,
-        n_subset: int = 500,
+        n_subset: int = 200,
     ) -> dict:
         """Intervals from the GP posterior.
 
@@ -194,9 +194,12 @@ class GaussianProcess(Surrogate):
             upper[2 + j] = np.mean(mu + z * sd > L) + z * mc[2 + j]
         rng = np.random.default_rng(0)
         sub = X_mc[rng.choice(len(X_mc), min(len(X_mc), int(n_subset)), replace=False)]
-        paths = self._fitted_regressor().sample_y(
-            (sub - self.center_) / self.scale_, int(n_paths), random_state=0
+        mean, cov = self._fitted_regressor().predict(
+            (sub - self.center_) / self.scale_, return_cov=True
         )
+        w, V = np.linalg.eigh(0.5 * (cov + cov.T))  # posterior paths on the subset
+        root = V * np.sqrt(np.maximum(w, 0.0))
+        paths = mean[:, None] + root @ rng.standard_normal((len(sub), int(n_paths)))
         alpha = 0.5 * (1 - confidence)
         for k, values in enumerate((paths.mean(axis=0), paths.std(axis=0, ddof=1))):
             q_lo, q_mid, q_hi = np.quantile(values, [alpha, 0.5, 1 - alpha])

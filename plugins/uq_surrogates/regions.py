@@ -466,10 +466,13 @@ class TwoRegionSurrogate(Surrogate):
             g[k] = model.predict(X_mc)
             replicates[k].append(se.statistics_vector(np.where(s > 0, g[1], g[0]), levels))
         var = se.monte_carlo_sd(np.where(s > 0, f[1], f[0]), levels) ** 2
+        regional = self._regional_training(X, y)
         for k, reps in replicates.items():
             if len(reps) > 1:
                 var = var + se.jackknife_variance(np.array(reps))
-            else:  # the regional fit interpolates: compare with one degree lower instead
+            if len(regional[k][1]) <= self.models_[k].n_coefficients(X.shape[1]) + 1:
+                # (nearly) interpolating: the jackknife cannot see the model-form error, so
+                # the fit of one degree lower joins the envelope
                 g = list(f)
                 g[k] = self._lower_degree_prediction(X, y, k, X_mc)
                 if g[k] is not None:
