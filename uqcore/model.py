@@ -75,6 +75,10 @@ class Model:
     name: ClassVar[str] = "model"
     inputs: tuple[InputSpec, ...] = ()
     outputs: tuple[OutputSpec, ...] = ()
+    #: False for a model that must get all its runs of a study in one call (a job
+    #: submitted once, say): an adaptive design, whose runs depend on earlier results,
+    #: refuses it.
+    callable_repeatedly: ClassVar[bool] = True
 
     # -- options -------------------------------------------------------------------------
     @classmethod

@@ -53,12 +53,28 @@ class ModelConfig:
 
 @dataclass(frozen=True)
 class DesignConfig:
-    """The training design run on the full model: a sampler, its size and seed."""
+    """The training design run on the full model: a sampler, its size and seed.
+
+    ``strategy = "adaptive"``: a sequential design. ``initial`` (a fixed design) is run
+    first, then the surrogate suggests ``batch`` points at a time among the Monte Carlo
+    inputs until ``size`` full-model runs are spent; ``output`` (default: the first
+    analysed output) and its levels drive the suggestions. ``sampler``, ``seed`` and
+    ``params`` are then those of ``initial``.
+    """
 
     sampler: str
     size: int | None = None
     seed: int = 0
     params: dict[str, Any] = field(default_factory=dict)
+    strategy: str = "fixed"
+    initial: DesignConfig | None = None
+    batch: int = 1
+    output: str | None = None
+
+    @property
+    def adaptive(self) -> bool:
+        """Whether the design is sequential (``strategy = "adaptive"``)."""
+        return self.strategy == "adaptive"
 
 
 @dataclass(frozen=True)
@@ -210,6 +226,12 @@ class StudyConfig:
 
 
 def _design_dict(d: DesignConfig) -> dict[str, Any]:
+    if d.adaptive and d.initial is not None:
+        adaptive: dict[str, Any] = {"strategy": d.strategy, "initial": _design_dict(d.initial)}
+        adaptive.update({"size": d.size, "batch": d.batch})
+        if d.output is not None:
+            adaptive["output"] = d.output
+        return adaptive
     out: dict[str, Any] = {"sampler": d.sampler, "seed": d.seed, "params": dict(d.params)}
     if d.size is not None:
         out["size"] = d.size
@@ -377,7 +399,59 @@ def parse_study(raw: Mapping[str, Any]) -> StudyConfig:
 
 
 # -- sections ------------------------------------------------------------------------------
+DESIGN_STRATEGIES = ("fixed", "adaptive")
+
+
+def _parse_adaptive_design(tbl: dict[str, Any], where: str) -> DesignConfig:
+    """``{strategy = "adaptive", initial = {...}, size = N, batch = B, output = "y"}``."""
+    if "sampler" in tbl:
+        raise UQInputError(
+            f"{where}.sampler",
+            "an adaptive design has no sampler of its own",
+            f'name it in {where}.initial, e.g. initial = {{ sampler = "lhs", size = 5 }}',
+        )
+    _check_keys(tbl, ("strategy", "initial", "size", "batch", "output"), where)
+    if "initial" not in tbl:
+        raise UQInputError(
+            f"{where}.initial", "missing", 'give the first runs, e.g. { sampler = "lhs", size = 5 }'
+        )
+    initial = _parse_design(_table(tbl, "initial", where), f"{where}.initial")
+    if initial.adaptive:
+        raise UQInputError(f"{where}.initial.strategy", "must be fixed", "drop strategy there")
+    if "size" not in tbl:
+        raise UQInputError(
+            f"{where}.size", "missing", "give the total of full-model runs, initial design included"
+        )
+    size = _positive_int(tbl["size"], f"{where}.size")
+    if initial.size is not None and size < initial.size:
+        raise UQInputError(
+            f"{where}.size",
+            f"{size} is smaller than the initial design ({initial.size} points)",
+            f"set {where}.size >= {initial.size} (the total of runs, initial design included)",
+        )
+    batch = _int(tbl.get("batch", 1), f"{where}.batch")
+    if batch < 1:
+        raise UQInputError(f"{where}.batch", f"must be >= 1, got {batch}", "e.g. batch = 1")
+    output = tbl.get("output")
+    return DesignConfig(
+        sampler=initial.sampler,
+        size=size,
+        seed=initial.seed,
+        params=dict(initial.params),
+        strategy="adaptive",
+        initial=initial,
+        batch=batch,
+        output=None if output is None else _str(output, f"{where}.output"),
+    )
+
+
 def _parse_design(tbl: dict[str, Any], where: str = "design") -> DesignConfig:
+    strategy = _str(tbl.get("strategy", "fixed"), f"{where}.strategy")
+    if strategy not in DESIGN_STRATEGIES:
+        _unknown(strategy, DESIGN_STRATEGIES, f"{where}.strategy", what="strategy")
+    if strategy == "adaptive":
+        return _parse_adaptive_design(tbl, where)
+    tbl = {k: v for k, v in tbl.items() if k != "strategy"}
     _check_keys(tbl, ("sampler", "size", "seed", "params"), where)
     if "sampler" not in tbl:
         raise UQInputError(f"{where}.sampler", "missing", 'name a sampler, e.g. sampler = "lhs"')

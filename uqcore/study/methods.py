@@ -39,6 +39,7 @@ class MethodRun:
     samples: dict[str, NDArray[np.float64]]
     timings: dict[str, float]
     warnings: list[str] = field(default_factory=list)
+    intervals: dict[str, dict[str, Any]] = field(default_factory=dict)  # output -> CI
 
     @property
     def seconds(self) -> float:
@@ -47,7 +48,7 @@ class MethodRun:
         t = self.timings
         if "model" in t:
             return t["model"]
-        return t["training_model"] + t["fit"] + t["predict"]
+        return t["training_model"] + t["fit"] + t["predict"] + t.get("suggest", 0.0)
 
 
 def failure_kind(reason: str) -> str:
@@ -91,11 +92,14 @@ def run_surrogate(
     surrogate: SurrogatePlan,
     training: Evaluation,
     outputs: Sequence[str],
+    x: NDArray[np.float64] | None = None,
 ) -> MethodRun:
-    """Fit ``surrogate`` on the successful training points (one fit per output) and
-    predict the Monte Carlo sample; a failing fit is a warning, the others go on."""
+    """Fit ``surrogate`` on the successful training points ``x`` (default: its design's;
+    an adaptive design's of the case) one fit per output, predict the Monte Carlo sample
+    and bound its statistics (``statistic_intervals``); a failing fit is a warning, the
+    others go on."""
     cfg = surrogate.config
-    x = plan.design(surrogate.design).x
+    x = plan.design(surrogate.design).x if x is None else x
     entry: MethodEntry = {
         "kind": "surrogate",
         "surrogate": cfg.name,
@@ -110,6 +114,7 @@ def run_surrogate(
     timings = {"training_model": training.compute_seconds, "fit": 0.0, "predict": 0.0}
     timings["cross_validation"] = 0.0
     samples: dict[str, NDArray[np.float64]] = {}
+    intervals: dict[str, dict[str, Any]] = {}
     regimes: dict[str, Any] = {}
     fitted: dict[str, Any] = {}
     for out in outputs:
@@ -166,11 +171,45 @@ def run_surrogate(
             fitted[out] = sur.to_dict()
         except Exception as exc:  # a surrogate that cannot be stored is still used
             notes.append(f"{out}: fitted surrogate not saved: {exc}")
+        t4 = time.perf_counter()
+        try:
+            if not callable(getattr(sur, "statistic_intervals", None)):
+                continue  # not a uqcore Surrogate: no error estimate
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                intervals[out] = surrogate_ci(sur, x[ok], y[ok], plan, out)
+        except Exception as exc:
+            notes.append(f"{out}: statistic intervals failed: {type(exc).__name__}: {exc}")
+        timings["intervals"] = timings.get("intervals", 0.0) + time.perf_counter() - t4
     if fitted:
         entry["fitted"] = fitted
     if regimes:
         entry["regime_statistics"] = regimes
-    return MethodRun(entry, samples, timings, [f"{cfg.label}: {w}" for w in notes])
+    notes = [f"{cfg.label}: {w}" for w in notes]
+    return MethodRun(entry, samples, timings, notes, intervals)
+
+
+def surrogate_ci(
+    sur: Any, x: NDArray[np.float64], y: NDArray[np.float64], plan: StudyPlan, output: str
+) -> dict[str, Any]:
+    """The surrogate's own error on its mean, std and ``P(output > level)`` over the
+    Monte Carlo sample (:meth:`Surrogate.statistic_intervals`), in the form of the
+    statistics: ``{"method", "confidence", "mean": [lo, hi], "std": [lo, hi],
+    "exceedance": {level: [lo, hi]}}``."""
+    o = plan.study.outputs
+    levels = o.levels_for(output)
+    rep = sur.statistic_intervals(x, y, plan.x_mc, levels, o.confidence)
+    exceedance = {
+        stats.level_key(item["level"]): [float(v) for v in item["interval"]]
+        for item in rep["exceedance"]
+    }
+    return {
+        "method": str(rep["method"]),
+        "confidence": float(rep["confidence"]),
+        "mean": [float(v) for v in rep["mean"]["interval"]],
+        "std": [float(v) for v in rep["std"]["interval"]],
+        "exceedance": exceedance,
+    }
 
 
 def run_full(reference: Evaluation, outputs: Sequence[str]) -> MethodRun:

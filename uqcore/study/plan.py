@@ -35,17 +35,34 @@ from uqcore.surrogate import Surrogate
 SHARED_DESIGN = "design"
 
 
+@dataclass(frozen=True)
+class AdaptiveSpec:
+    """How an adaptive design grows: to ``size`` runs, ``batch`` at a time, suggested
+    for ``output`` and its exceedance ``levels``; ``field`` is the study field it comes
+    from (``design`` or ``surrogate.<label>.design``)."""
+
+    size: int
+    batch: int
+    output: str
+    levels: tuple[float, ...]
+    field: str
+
+
 @dataclass(frozen=True, eq=False)
 class Design:
     """A training design drawn for the plan: the study's ``[design]`` or a surrogate's own.
 
     ``key`` is the study field it comes from (``design`` or ``surrogate.<label>.design``),
     ``owner`` the label of the surrogate that owns it (None for the shared design).
+    An adaptive design (``adaptive`` set) is its surrogate's own, ``x`` its initial
+    design: the rest is suggested case by case while the study runs. An adaptive
+    ``[design]`` gives every surrogate without a design of its own such a design.
     """
 
     key: str
     owner: str | None
     x: NDArray[np.float64]
+    adaptive: AdaptiveSpec | None = None
 
     @property
     def description(self) -> str:
@@ -146,28 +163,45 @@ def build_plan(study: StudyConfig, out_dir: str | Path | None, resume: bool = Fa
     if x_mc.shape[0] != mc.size:
         raise UQInputError("monte_carlo.sampler", f"{mc.sampler!r} ignores the sample size")
     designs: list[Design] = []
-    if study.design is not None:
+    shared_adaptive = study.design is not None and study.design.adaptive
+    if study.design is not None and not shared_adaptive:
         des = study.design
         x = _draw(study, des.sampler, des.params, des.size, des.seed, SHARED_DESIGN)
         designs.append(Design(SHARED_DESIGN, None, x))
+    if shared_adaptive and all(cfg.design is not None for cfg in study.surrogates):
+        raise UQInputError(
+            "design.strategy",
+            "an adaptive design needs a surrogate to suggest its runs, and no surrogate uses "
+            "[design]",
+            'add a [[surrogate]] without a design of its own, or use strategy = "fixed"',
+        )
     surrogates: list[SurrogatePlan] = []
     for cfg in study.surrogates:
         key = SHARED_DESIGN
-        if cfg.design is not None:
-            key = f"surrogate.{cfg.label}.design"
-            des = cfg.design
-            x = _draw(study, des.sampler, des.params, des.size, des.seed, key)
-            designs.append(Design(key, cfg.label, x))
+        des_cfg, source = cfg.design, f"surrogate.{cfg.label}.design"
+        if des_cfg is None and shared_adaptive:
+            des_cfg, source = study.design, SHARED_DESIGN
         cls = _plugin("surrogate", cfg.name, f"surrogate.{cfg.label}")
         template = make_surrogate(cfg, cls, study)
+        if des_cfg is not None:
+            key = f"surrogate.{cfg.label}.design"
+            first = des_cfg.initial if des_cfg.adaptive and des_cfg.initial else des_cfg
+            where = f"{source}.initial" if des_cfg.adaptive else source
+            x = _draw(study, first.sampler, first.params, first.size, first.seed, where)
+            adaptive = None
+            if des_cfg.adaptive:
+                adaptive = _adaptive_spec(study, model, outputs, des_cfg, source, template, x)
+            designs.append(Design(key, cfg.label, x, adaptive))
         needed = template.n_coefficients(d)
-        n_points = next(x.x.shape[0] for x in designs if x.key == key)
+        design = next(x for x in designs if x.key == key)
+        n_points = design.adaptive.size if design.adaptive else design.x.shape[0]
         if n_points < needed:
+            field_ = design.adaptive.field if design.adaptive else key
             raise UQInputError(
                 f"surrogate.{cfg.label}",
                 f"{cfg.name} has {needed} coefficients in {d} dimension(s) but the design "
                 f"has {n_points} points",
-                f"give {key} at least {needed} points ({key}.size >= {needed}, or the "
+                f"give {field_} at least {needed} points ({field_}.size >= {needed}, or the "
                 "sampler's parameters for a fixed-size design)",
             )
         surrogates.append(SurrogatePlan(cfg, template, key))
@@ -195,6 +229,51 @@ def build_plan(study: StudyConfig, out_dir: str | Path | None, resume: bool = Fa
         out_dir=out,
         resume=resume,
     )
+
+
+def _adaptive_spec(
+    study: StudyConfig,
+    model: Model,
+    outputs: Sequence[str],
+    cfg: Any,
+    field: str,
+    template: Any,
+    x: NDArray[np.float64],
+) -> AdaptiveSpec:
+    """Check an adaptive design against its model, surrogate, outputs and candidates."""
+    if not getattr(type(model), "callable_repeatedly", True):
+        raise UQInputError(
+            f"{field}.strategy",
+            f"model {model.name!r} cannot be called repeatedly (callable_repeatedly = False), "
+            "and each round of an adaptive design is a new call",
+            'use a fixed design (strategy = "fixed")',
+        )
+    if not (callable(getattr(template, "suggest", None)) and callable(getattr(template, "fit", None))):
+        raise UQInputError(
+            f"{field}.strategy",
+            f"{type(template).__name__} has no suggest(X, y, candidates, n, levels)",
+            "derive it from uqcore.surrogate.Surrogate (its default suggest is space-filling), "
+            'or use strategy = "fixed"',
+        )
+    output = cfg.output or outputs[0]
+    if output not in outputs:
+        raise UQInputError(f"{field}.output", f"{output!r} is not an analysed output",
+                           _close(output, outputs))  # fmt: skip
+    n0, size = x.shape[0], int(cfg.size)
+    if size < n0:
+        raise UQInputError(
+            f"{field}.size",
+            f"{size} is smaller than the initial design ({n0} points)",
+            f"set {field}.size >= {n0} (the total of runs, initial design included)",
+        )
+    if size - n0 > study.monte_carlo.size:
+        raise UQInputError(
+            f"{field}.size",
+            f"{size - n0} runs to suggest among {study.monte_carlo.size} Monte Carlo candidates",
+            "raise monte_carlo.size or lower the design's size",
+        )
+    levels = tuple(study.outputs.levels_for(output))
+    return AdaptiveSpec(size, int(cfg.batch), output, levels, field)
 
 
 def _plugin(kind: str, name: str, where: str) -> type:

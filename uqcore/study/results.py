@@ -61,6 +61,19 @@ class OutputStatistics(TypedDict, total=False):
     n_excluded: int  # the same as n_failed (kept for older readers)
     ks_distance: float  # to the full model, on the points where it gave a result
     ks_points: int
+    surrogate_ci: SurrogateInterval  # a surrogate's own error (statistic_intervals)
+
+
+class SurrogateInterval(TypedDict):
+    """A surrogate's own error on its statistics: ``[lower, upper]`` of the mean, the std
+    and each ``P(out > level)`` (key: the level), from ``Surrogate.statistic_intervals``
+    at the study's confidence, its Monte Carlo error included."""
+
+    method: str  # e.g. "boundary range + regional jackknife", "gp posterior", "jackknife"
+    confidence: float
+    mean: list[float]
+    std: list[float]
+    exceedance: dict[str, list[float]]
 
 
 class TrainingSummary(FailureSummary, total=False):
@@ -70,6 +83,19 @@ class TrainingSummary(FailureSummary, total=False):
     n_unique: int
     inputs: dict[str, ArrayLike]  # lists of floats in the file
     outputs: dict[str, ArrayLike]
+    round: ArrayLike  # adaptive designs: the round each point was added in (0: initial)
+
+
+class AdaptiveDesign(TypedDict):
+    """An adaptive design's settings and how many rounds it took."""
+
+    strategy: str  # "adaptive"
+    output: str  # the output whose levels drove the suggestions
+    levels: list[float]
+    size: int
+    batch: int
+    n_initial: int
+    n_rounds: int
 
 
 class CostRatio(TypedDict):
@@ -93,6 +119,7 @@ class MethodEntry(FailureSummary, total=False):
     fitted: dict[str, dict[str, Any]]
     regime_statistics: dict[str, Any]
     training: TrainingSummary  # a surrogate's own design
+    adaptive_design: AdaptiveDesign
     training_file: str
     stats: dict[str, OutputStatistics]
     cost_ratio: CostRatio

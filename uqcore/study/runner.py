@@ -37,6 +37,7 @@ from uqcore.errors import UQInputError
 from uqcore.executors import Executor, make_executor
 from uqcore.store import STORE_NAME, EvaluationStore
 from uqcore.study import stats
+from uqcore.study.adaptive import AdaptiveRun, run_adaptive
 from uqcore.study.config import StudyConfig
 from uqcore.study.evaluation import Evaluation, Evaluator
 from uqcore.study.methods import FULL, MethodRun, case_statistics, failure_summary, run_full
@@ -214,8 +215,17 @@ def _run_case(
         det = evaluator.design(plan.mean_point, case.fixed, f"{tag}: mean point")
         stages.append(det)
     trainings: dict[str, Evaluation] = {}
+    points: dict[str, NDArray[np.float64]] = {}  # design key -> its points in this case
+    adaptive: dict[str, AdaptiveRun] = {}
     for des in plan.designs:
-        trainings[des.key] = evaluator.design(des.x, case.fixed, f"{tag}: {des.description}")
+        if des.adaptive is None:
+            trainings[des.key] = evaluator.design(des.x, case.fixed, f"{tag}: {des.description}")
+            points[des.key] = des.x
+        else:
+            sur = next(s for s in plan.surrogates if s.label == des.owner)
+            adaptive[des.key] = run_adaptive(evaluator, des, sur, case.fixed, tag)
+            trainings[des.key] = adaptive[des.key].evaluation
+            points[des.key] = adaptive[des.key].x
         stages.append(trainings[des.key])
     nref = study.monte_carlo.reference
     ref = None
@@ -251,18 +261,26 @@ def _run_case(
     summaries = {}
     for des in plan.designs:
         training = trainings[des.key]
-        summaries[des.key] = _training_summary(des.x, training, plan, outputs)
+        summaries[des.key] = _training_summary(points[des.key], training, plan, outputs)
+        if des.key in adaptive:
+            summaries[des.key]["round"] = adaptive[des.key].rounds
         if training.failures:
             warnings.append(
-                f"{des.description}: {len(training.failures)} of {des.x.shape[0]} points failed"
+                f"{des.description}: {len(training.failures)} of "
+                f"{points[des.key].shape[0]} points failed"
             )
     if SHARED_DESIGN in summaries:
         result["training"] = summaries[SHARED_DESIGN]
     runs: dict[str, MethodRun] = {}
     for sur in plan.surrogates:
-        run = _run_surrogate_method(plan, sur, trainings[sur.design], outputs)
+        run = _run_surrogate_method(plan, sur, trainings[sur.design], outputs, points[sur.design])
         if sur.design != SHARED_DESIGN:
             run.entry["training"] = summaries[sur.design]
+        if sur.design in adaptive:
+            ad, spec = adaptive[sur.design], plan.design(sur.design).adaptive
+            run.entry["adaptive_design"] = _adaptive_entry(ad, spec)
+            run.timings["suggest"] = ad.seconds
+            run.warnings.extend(f"{sur.label}: adaptive design: {w}" for w in ad.warnings)
         runs[sur.label] = run
         warnings.extend(run.warnings)
     if ref is not None:
@@ -279,6 +297,9 @@ def _run_case(
     full_run = runs.get(FULL)
     for label, run in runs.items():
         entry = run.entry.copy()
+        for out, interval in run.intervals.items():
+            if out in statistics[label]:
+                statistics[label][out]["surrogate_ci"] = interval
         entry["stats"] = statistics[label]  # type: ignore[typeddict-item]
         method_timing: MethodTimings = {"seconds": run.seconds, "timings": dict(run.timings)}
         if full_run is not None and label != FULL:
@@ -290,6 +311,20 @@ def _run_case(
         result["methods"][label] = entry
         timing["methods"][label] = method_timing
     return result, timing, samples, stages
+
+
+def _adaptive_entry(ad: AdaptiveRun, spec: Any) -> dict[str, Any]:
+    """The adaptive design's settings and rounds, for results.json (its points and
+    their rounds are in the method's ``training``)."""
+    return {
+        "strategy": "adaptive",
+        "output": spec.output,
+        "levels": list(spec.levels),
+        "size": spec.size,
+        "batch": spec.batch,
+        "n_initial": int((ad.rounds == 0).sum()),
+        "n_rounds": ad.n_rounds,
+    }
 
 
 def _write_files(
@@ -318,6 +353,8 @@ def _write_files(
         if "training" in entry:
             tr = entry["training"]
             tcols = {**tr["inputs"], **tr["outputs"]}
+            if "round" in tr:
+                tcols["round"] = tr["round"]
             path = path_under(out, case.file_name("training", label))
             names["methods"][label] = write_csv(path, tcols).name
     return names
