@@ -126,7 +126,7 @@ def _fmt(value: Any, spec: str = ".6g") -> str:
 
 SUMMARY_LEGEND = (
     "P>L: P(output > L), a failed run counted as exceeding; P(fail): failed runs; "
-    "KS: Kolmogorov-Smirnov distance to the full model",
+    "KS: Kolmogorov-Smirnov distance to the full model; [a, b]: the surrogate's own error",
     "runs: full-model runs; s: compute seconds; cost: full Monte Carlo / method, in runs "
     "and in compute time",
 )
@@ -149,7 +149,12 @@ def _summary(results: dict[str, Any]) -> list[str]:
                 if not st:
                     lines.append(f"  {method:<22} not fitted")
                     continue
-                exc = " ".join(f"P>{k}={_fmt(v, '.4f')}" for k, v in st["exceedance"].items())
+                ci = (st.get("surrogate_ci") or {}).get("exceedance", {})
+                exc = " ".join(
+                    f"P>{k}={_fmt(v, '.4f')}"
+                    + (f" [{_fmt(ci[k][0], '.3f')}, {_fmt(ci[k][1], '.3f')}]" if k in ci else "")
+                    for k, v in st["exceedance"].items()
+                )
                 fail = (
                     f" P(fail)={_fmt(st['failure_probability'], '.4f')}"
                     if st.get("n_failed")

@@ -248,7 +248,9 @@ def _adaptive_spec(
             "and each round of an adaptive design is a new call",
             'use a fixed design (strategy = "fixed")',
         )
-    if not (callable(getattr(template, "suggest", None)) and callable(getattr(template, "fit", None))):
+    if not (
+        callable(getattr(template, "suggest", None)) and callable(getattr(template, "fit", None))
+    ):
         raise UQInputError(
             f"{field}.strategy",
             f"{type(template).__name__} has no suggest(X, y, candidates, n, levels)",
