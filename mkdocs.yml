@@ -48,6 +48,7 @@ nav:
   - Uncertainty quantification:
       - Samplers: samplers.md
       - Surrogates: surrogates.md
+      - Adaptive designs: adaptive.md
       - Test models: testmodels.md
       - Reproduction of Attar & Dowell: reproduction.md
   - Performance:

@@ -4,7 +4,8 @@ For each model of ``uq_testmodels/onset.py`` (exact P(y > L) by quadrature) and 
 ``--designs`` random Latin hypercube designs (seeds 0, 1, ...):
 
 - **fixed**: an LHS of the full budget, fitted once;
-- **adaptive**: an LHS of the surrogate's minimum size (its coefficient count), then a
+- **adaptive**: an LHS of 4 runs (1-D) or of the surrogate's minimum size (its
+  coefficient count; the GP gets the same size as the two-region surrogates), then a
   simple loop -- ``suggest`` one point among the Monte Carlo candidates, run the model
   there, repeat -- until the budget is spent (the study runner's loop comes later).
 
@@ -75,7 +76,7 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive):
 
     s = uqcore.load_surrogate(surrogate, **params)
     if adaptive:
-        n0 = max(s.n_coefficients(d), d + 2)
+        n0 = 4 if d == 1 else (d + 1) * (d + 2)  # two quadratics' coefficients
         X = lhs(d, n0, seed)
         y = full(X)
         while len(y) < budget:

@@ -355,14 +355,16 @@ class TwoRegionSurrogate(Surrogate):
         probability: maximin in that region; (3) with ``levels`` above the threshold: the
         candidates most likely on the wrong side of a level, ``Phi(-|f - L| / s)`` with
         ``s`` the jackknife spread of the regional fits, times the distance to the design;
-        (4) otherwise space-filling (the base class default).
+        (4) otherwise space-filling (the base class default). With fewer runs than
+        coefficients it does not fit: in 1-D it bisects the gap between the threshold
+        classes, otherwise it fills space.
         """
         from uqcore.design_criteria import check_batch, maximin_indices, standardizer
 
         n = check_batch(n)
         X, y = np.asarray(X, dtype=float), np.asarray(y, dtype=float)
         if len(y) < self.n_coefficients(X.shape[1]):
-            return maximin_indices(X, candidates, n)  # too few runs to fit: fill space first
+            return self._suggest_unfitted(X, y, np.asarray(candidates, dtype=float), n)
         self.fit(X, y)
         C = check_predict_data(self, candidates)
         if self.single_region_:
@@ -399,10 +401,30 @@ class TwoRegionSurrogate(Surrogate):
             return maximin_indices(X, C, n, weight=doubt + 1e-300)
         return maximin_indices(X, C, n)
 
+    def _suggest_unfitted(self, X, y, C, n) -> NDArray[np.int64]:
+        """Too few runs to fit: in 1-D bisect the gap between the threshold classes, else
+        (or with one class only) fill space."""
+        from uq_surrogates.change_point import fewest_misclassified_gaps
+        from uqcore.design_criteria import maximin_indices
+
+        if X.shape[1] == 1 and len(y) >= 2:
+            _, region2 = self._split(y)
+            if region2.any() and (~region2).any():
+                _, gaps = fewest_misclassified_gaps(X[:, 0], region2)
+                _, lo, hi = max(gaps, key=lambda g: g[2] - g[1])
+                band = np.flatnonzero((C[:, 0] > lo) & (C[:, 0] < hi))
+                if len(band):
+                    order = band[np.argsort(C[band, 0], kind="stable")]
+                    picks = order[((np.arange(n) + 1) * len(order)) // (n + 1)]
+                    unique = np.array(list(dict.fromkeys(picks.tolist())), dtype=np.int64)
+                    return _complete(unique, X, C, n)
+        return maximin_indices(X, C, n)
+
     def _level_doubt(self, X, y, C, in2, levels) -> NDArray[np.float64]:
         """``Phi(-min_L |f - L| / s)`` at the candidates: the chance that the surrogate
         puts a candidate on the wrong side of a level, ``s`` the jackknife spread of the
-        regional fits (zero where a regional fit interpolates its points)."""
+        regional fits, or where a regional fit (nearly) interpolates its points the gap
+        to its fit of one degree lower."""
         from scipy import stats
 
         f = self.predict(C)
@@ -411,10 +433,17 @@ class TwoRegionSurrogate(Surrogate):
             mask = in2 if k else ~in2
             replicates[k].append(model.predict(C[mask]) if mask.any() else np.empty(0))
         spread = np.zeros(len(C))
+        regional = self._regional_training(X, y)
         for k, reps in replicates.items():
             mask = in2 if k else ~in2
-            if len(reps) > 1 and mask.any():
+            if not mask.any():
+                continue
+            if len(reps) > 1:
                 spread[mask] = np.sqrt(jackknife_variance(np.array(reps)))
+            if len(regional[k][1]) <= self.models_[k].n_coefficients(X.shape[1]) + 1:
+                lower = self._lower_degree_prediction(X, y, k, C[mask])
+                if lower is not None:  # (nearly) interpolating: the model-form spread
+                    spread[mask] = np.maximum(spread[mask], np.abs(f[mask] - lower))
         u = np.min([np.abs(f - L) for L in levels], axis=0)
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(spread > 0, stats.norm.cdf(-u / spread), 0.0)

@@ -60,6 +60,15 @@ def test_one_dimensional_two_region_bisects_the_gap_mass():
     np.testing.assert_array_equal(C[idx, 0], inside[(np.arange(1, 4) * len(inside)) // 4])
 
 
+def test_too_few_runs_to_fit_still_bisect_in_one_dimension():
+    model = uqcore.load_model("subcritical-onset")
+    X = np.array([0.9, 1.0, 1.2, 1.3])[:, None]  # 4 runs, 6 coefficients
+    C = _candidates(1)
+    (k,) = uqcore.load_surrogate("two-region-quadratic").suggest(X, _run(model, X), C)
+    inside = np.sort(C[(C[:, 0] > 1.0) & (C[:, 0] < 1.2), 0])
+    assert C[k, 0] == inside[len(inside) // 2]
+
+
 def test_short_region_is_filled_before_a_narrow_gap():
     model = uqcore.load_model("subcritical-onset")
     X = np.array([0.75, 0.85, 0.9, 0.95, 1.0, 1.04, 1.06, 1.3])[:, None]  # 2 in region 2
