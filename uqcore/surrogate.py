@@ -144,8 +144,9 @@ class Surrogate(RegressorMixin, BaseEstimator):
         sd = np.sqrt(
             se.jackknife_variance(np.array(replicates)) + se.monte_carlo_sd(f, levels) ** 2
         )
-        return se.report(estimate, estimate - z * sd, estimate + z * sd, levels, confidence,
-                         "jackknife")  # fmt: skip
+        return se.report(
+            estimate, estimate - z * sd, estimate + z * sd, levels, confidence, "jackknife"
+        )
 
     # -- persistence -------------------------------------------------------------------
     def _get_state(self) -> dict[str, Any]:

@@ -81,5 +81,10 @@ def interval_inputs(X, y, X_mc, levels, confidence):
     if X_mc.ndim != 2 or len(X_mc) < 2:
         raise UQInputError("X_mc", "needs a 2-D array of at least 2 Monte Carlo samples")
     levels = [float(L) for L in levels]
-    return (np.asarray(X, dtype=float), np.asarray(y, dtype=float), X_mc, levels,
-            z_value(confidence))  # fmt: skip
+    return (
+        np.asarray(X, dtype=float),
+        np.asarray(y, dtype=float),
+        X_mc,
+        levels,
+        z_value(confidence),
+    )

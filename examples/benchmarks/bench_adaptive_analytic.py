@@ -35,30 +35,52 @@ from uqcore.params import RandomParameter
 
 CASES = {
     # model: (budget, levels, [(label, surrogate, params), ...])
-    "subcritical-onset": (8, (0.5, 1.25), [
-        ("two-region (anchored)", "two-region-quadratic", {}),
-        ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
-        ("gp", "gp", {}),
-    ]),
-    "supercritical-onset": (8, (0.5, 1.0), [
-        ("two-region (anchored)", "two-region-quadratic", {}),
-        ("two-region (extrapolate)", "two-region-quadratic",
-         {"boundary_estimate": "extrapolate"}),
-        ("gp", "gp", {}),
-    ]),
-    "curved-boundary": (15, (0.5, 1.25), [
-        ("two-region (anchored)", "two-region-quadratic", {}),
-        ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
-        ("change-surface classifier (midpoint)", "change-surface",
-         {"boundary": "classifier", "boundary_estimate": "midpoint"}),
-        ("gp", "gp", {}),
-    ]),
-    "boundary-4d": (40, (0.5, 1.0), [
-        ("change-surface (anchored)", "change-surface", {}),
-        ("change-surface (midpoint)", "change-surface", {"boundary_estimate": "midpoint"}),
-        ("gp", "gp", {}),
-    ]),
-}  # fmt: skip
+    "subcritical-onset": (
+        8,
+        (0.5, 1.25),
+        [
+            ("two-region (anchored)", "two-region-quadratic", {}),
+            ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
+            ("gp", "gp", {}),
+        ],
+    ),
+    "supercritical-onset": (
+        8,
+        (0.5, 1.0),
+        [
+            ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (extrapolate)",
+                "two-region-quadratic",
+                {"boundary_estimate": "extrapolate"},
+            ),
+            ("gp", "gp", {}),
+        ],
+    ),
+    "curved-boundary": (
+        15,
+        (0.5, 1.25),
+        [
+            ("two-region (anchored)", "two-region-quadratic", {}),
+            ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
+            (
+                "change-surface classifier (midpoint)",
+                "change-surface",
+                {"boundary": "classifier", "boundary_estimate": "midpoint"},
+            ),
+            ("gp", "gp", {}),
+        ],
+    ),
+    "boundary-4d": (
+        40,
+        (0.5, 1.0),
+        [
+            ("change-surface (anchored)", "change-surface", {}),
+            ("change-surface (midpoint)", "change-surface", {"boundary_estimate": "midpoint"}),
+            ("gp", "gp", {}),
+        ],
+    ),
+}
 MEAN, STD = 1.0, 0.1
 
 
@@ -98,14 +120,17 @@ def main() -> None:
     ap.add_argument("--models", nargs="*", default=list(CASES))
     args = ap.parse_args()
     warnings.simplefilter("ignore")
-    print("| model (budget) | surrogate | design | median err | p90 err | coverage | "
-          "mean width | s/design |")  # fmt: skip
+    print(
+        "| model (budget) | surrogate | design | median err | p90 err | coverage | "
+        "mean width | s/design |"
+    )
     print("|---|---|---|---:|---:|---:|---:|---:|")
     for name in args.models:
         budget, levels, methods = CASES[name]
         model = uqcore.load_model(name)
-        random = [RandomParameter(n, "normal", {"mean": MEAN, "std": STD}) for n in
-                  model.input_names()]  # fmt: skip
+        random = [
+            RandomParameter(n, "normal", {"mean": MEAN, "std": STD}) for n in model.input_names()
+        ]
         exact = [model.exceedance(L, random) for L in levels]
         X_mc = MEAN + STD * np.random.default_rng(12345).standard_normal((args.mc, model.dim))
         for label, surrogate, params in methods:

@@ -375,8 +375,10 @@ class TwoRegionSurrogate(Surrogate):
         p_gap = float(in_gap.mean())
         d = X.shape[1]
         density = np.exp(-0.25 * np.sum(standardizer(C)(C) ** 2, axis=1))
-        counts = [int((y <= self.threshold_).sum()) + int(self.anchor_weight > 0),
-                  int((y > self.threshold_).sum())]  # fmt: skip
+        counts = [
+            int((y <= self.threshold_).sum()) + int(self.anchor_weight > 0),
+            int((y > self.threshold_).sum()),
+        ]
         short = [k for k in (0, 1) if counts[k] <= comb(d + 2, 2)]
         if short and p_gap < FILL_BELOW:
             pool = s_c > 0 if short[-1] == 1 else s_c <= 0
@@ -486,9 +488,11 @@ class TwoRegionSurrogate(Surrogate):
         estimate = se.statistics_vector(np.where(s > 0, f[1], f[0]), levels)
         lo, hi = self._gap(X, y)
         moved = np.array(
-            [se.statistics_vector(np.where(s > t, f[1], f[0]), levels)
-             for t in np.linspace(lo, hi, 21)]
-        )  # fmt: skip
+            [
+                se.statistics_vector(np.where(s > t, f[1], f[0]), levels)
+                for t in np.linspace(lo, hi, 21)
+            ]
+        )
         replicates: dict[int, list] = {0: [], 1: []}
         for k, model in self._leave_one_out_models(X, y):
             g = list(f)
@@ -510,8 +514,9 @@ class TwoRegionSurrogate(Surrogate):
         sd = np.sqrt(var)
         lower = np.minimum(moved.min(axis=0), estimate) - z * sd
         upper = np.maximum(moved.max(axis=0), estimate) + z * sd
-        return se.report(estimate, lower, upper, levels, confidence,
-                         "boundary range + regional jackknife")  # fmt: skip
+        return se.report(
+            estimate, lower, upper, levels, confidence, "boundary range + regional jackknife"
+        )
 
     # -- persistence: models_ holds Surrogates, encoded by the base class ---------------
     def _set_state(self, state: dict[str, Any]) -> None:

@@ -249,8 +249,12 @@ class SubcriticalOnset(OnsetModel):
 
     name: ClassVar[str] = "subcritical-onset"
     dim: ClassVar[int] = 1
-    _defaults: ClassVar[dict] = {"onset": "jump", "weights": [10.0], "curvature": 0.0,
-                                 "offset": 0.5}  # fmt: skip
+    _defaults: ClassVar[dict] = {
+        "onset": "jump",
+        "weights": [10.0],
+        "curvature": 0.0,
+        "offset": 0.5,
+    }
 
 
 class SupercriticalOnset(OnsetModel):
@@ -258,8 +262,12 @@ class SupercriticalOnset(OnsetModel):
 
     name: ClassVar[str] = "supercritical-onset"
     dim: ClassVar[int] = 1
-    _defaults: ClassVar[dict] = {"onset": "sqrt", "weights": [10.0], "curvature": 0.0,
-                                 "offset": 0.5}  # fmt: skip
+    _defaults: ClassVar[dict] = {
+        "onset": "sqrt",
+        "weights": [10.0],
+        "curvature": 0.0,
+        "offset": 0.5,
+    }
 
 
 class CurvedBoundary(OnsetModel):
@@ -267,8 +275,12 @@ class CurvedBoundary(OnsetModel):
 
     name: ClassVar[str] = "curved-boundary"
     dim: ClassVar[int] = 2
-    _defaults: ClassVar[dict] = {"onset": "jump", "weights": [5.0, 10.0], "curvature": 100.0,
-                                 "offset": 1.0}  # fmt: skip
+    _defaults: ClassVar[dict] = {
+        "onset": "jump",
+        "weights": [5.0, 10.0],
+        "curvature": 100.0,
+        "offset": 1.0,
+    }
 
 
 class Boundary4D(OnsetModel):
@@ -276,5 +288,9 @@ class Boundary4D(OnsetModel):
 
     name: ClassVar[str] = "boundary-4d"
     dim: ClassVar[int] = 4
-    _defaults: ClassVar[dict] = {"onset": "sqrt", "weights": [6.0, 8.0, -4.0, 3.0],
-                                 "curvature": 30.0, "offset": 0.8}  # fmt: skip
+    _defaults: ClassVar[dict] = {
+        "onset": "sqrt",
+        "weights": [6.0, 8.0, -4.0, 3.0],
+        "curvature": 30.0,
+        "offset": 0.8,
+    }
