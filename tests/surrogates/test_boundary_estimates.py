@@ -72,3 +72,13 @@ def test_two_dimensional_midpoint_beats_anchored_on_the_curved_boundary():
 def test_unknown_boundary_estimate(surrogate):
     with pytest.raises(UQInputError, match=r"^surrogate\.boundary_estimate: .*use one of"):
         _fit("subcritical-onset", surrogate, boundary_estimate="middle")
+
+
+@pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
+def test_json_round_trip_keeps_the_estimate(surrogate, tmp_path):
+    _, s = _fit("supercritical-onset", surrogate, boundary_estimate="extrapolate")
+    s.save(tmp_path / "s.json")
+    loaded = uqcore.Surrogate.load(tmp_path / "s.json")
+    assert loaded.get_params()["boundary_estimate"] == "extrapolate"
+    grid = np.linspace(0.8, 1.3, 11)[:, None]
+    np.testing.assert_array_equal(loaded.predict(grid), s.predict(grid))
