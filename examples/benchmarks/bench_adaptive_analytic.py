@@ -4,7 +4,8 @@ For each model of ``uq_testmodels/onset.py`` (exact P(y > L) by quadrature) and 
 ``--designs`` random Latin hypercube designs (seeds 0, 1, ...):
 
 - **fixed**: an LHS of the full budget, fitted once;
-- **adaptive**: an LHS of the surrogate's minimum size (its coefficient count), then a
+- **adaptive**: an LHS of 4 runs (1-D) or of the surrogate's minimum size (its
+  coefficient count; the GP gets the same size as the two-region surrogates), then a
   simple loop -- ``suggest`` one point among the Monte Carlo candidates, run the model
   there, repeat -- until the budget is spent (the study runner's loop comes later).
 
@@ -34,30 +35,52 @@ from uqcore.params import RandomParameter
 
 CASES = {
     # model: (budget, levels, [(label, surrogate, params), ...])
-    "subcritical-onset": (8, (0.5, 1.25), [
-        ("two-region (anchored)", "two-region-quadratic", {}),
-        ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
-        ("gp", "gp", {}),
-    ]),
-    "supercritical-onset": (8, (0.5, 1.0), [
-        ("two-region (anchored)", "two-region-quadratic", {}),
-        ("two-region (extrapolate)", "two-region-quadratic",
-         {"boundary_estimate": "extrapolate"}),
-        ("gp", "gp", {}),
-    ]),
-    "curved-boundary": (15, (0.5, 1.25), [
-        ("two-region (anchored)", "two-region-quadratic", {}),
-        ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
-        ("change-surface classifier (midpoint)", "change-surface",
-         {"boundary": "classifier", "boundary_estimate": "midpoint"}),
-        ("gp", "gp", {}),
-    ]),
-    "boundary-4d": (40, (0.5, 1.0), [
-        ("change-surface (anchored)", "change-surface", {}),
-        ("change-surface (midpoint)", "change-surface", {"boundary_estimate": "midpoint"}),
-        ("gp", "gp", {}),
-    ]),
-}  # fmt: skip
+    "subcritical-onset": (
+        8,
+        (0.5, 1.25),
+        [
+            ("two-region (anchored)", "two-region-quadratic", {}),
+            ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
+            ("gp", "gp", {}),
+        ],
+    ),
+    "supercritical-onset": (
+        8,
+        (0.5, 1.0),
+        [
+            ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (extrapolate)",
+                "two-region-quadratic",
+                {"boundary_estimate": "extrapolate"},
+            ),
+            ("gp", "gp", {}),
+        ],
+    ),
+    "curved-boundary": (
+        15,
+        (0.5, 1.25),
+        [
+            ("two-region (anchored)", "two-region-quadratic", {}),
+            ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
+            (
+                "change-surface classifier (midpoint)",
+                "change-surface",
+                {"boundary": "classifier", "boundary_estimate": "midpoint"},
+            ),
+            ("gp", "gp", {}),
+        ],
+    ),
+    "boundary-4d": (
+        40,
+        (0.5, 1.0),
+        [
+            ("change-surface (anchored)", "change-surface", {}),
+            ("change-surface (midpoint)", "change-surface", {"boundary_estimate": "midpoint"}),
+            ("gp", "gp", {}),
+        ],
+    ),
+}
 MEAN, STD = 1.0, 0.1
 
 
@@ -75,7 +98,7 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive):
 
     s = uqcore.load_surrogate(surrogate, **params)
     if adaptive:
-        n0 = max(s.n_coefficients(d), d + 2)
+        n0 = 4 if d == 1 else (d + 1) * (d + 2)  # two quadratics' coefficients
         X = lhs(d, n0, seed)
         y = full(X)
         while len(y) < budget:
@@ -97,14 +120,17 @@ def main() -> None:
     ap.add_argument("--models", nargs="*", default=list(CASES))
     args = ap.parse_args()
     warnings.simplefilter("ignore")
-    print("| model (budget) | surrogate | design | median err | p90 err | coverage | "
-          "mean width | s/design |")  # fmt: skip
+    print(
+        "| model (budget) | surrogate | design | median err | p90 err | coverage | "
+        "mean width | s/design |"
+    )
     print("|---|---|---|---:|---:|---:|---:|---:|")
     for name in args.models:
         budget, levels, methods = CASES[name]
         model = uqcore.load_model(name)
-        random = [RandomParameter(n, "normal", {"mean": MEAN, "std": STD}) for n in
-                  model.input_names()]  # fmt: skip
+        random = [
+            RandomParameter(n, "normal", {"mean": MEAN, "std": STD}) for n in model.input_names()
+        ]
         exact = [model.exceedance(L, random) for L in levels]
         X_mc = MEAN + STD * np.random.default_rng(12345).standard_normal((args.mc, model.dim))
         for label, surrogate, params in methods:
