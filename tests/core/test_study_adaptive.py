@@ -22,6 +22,7 @@ from test_study_resume import _stored, _uq, main_rc
 from uqcore.cli import _summary
 from uqcore.errors import UQInputError
 from uqcore.study import build_plan, parse_study, run_study
+from uqcore.study.adaptive import not_in
 from uqcore.study.config import dumps_toml
 from uqcore.study.results import read_csv
 
@@ -89,15 +90,23 @@ def test_adaptive_rounds_are_monte_carlo_points_recorded_with_their_round(onset_
     assert np.array_equal(csv["round"], tr["round"]) and np.array_equal(csv["x1"], x)
 
 
-def test_two_region_suggestions_land_in_the_boundary_gap_not_anywhere(onset_run):
-    """The onset is at x1 = 1.05: a suggestion bisects the gap between the nearest
-    region-1 and region-2 points of the initial design, which a maximin fill would not."""
-    tr = onset_run[1]["cases"][0]["methods"]["adaptive"]["training"]
-    x, y = np.array(tr["inputs"]["x1"]), np.array(tr["outputs"]["y"])
-    x0, y0 = x[:6], y[:6]
-    below, above = x0[y0 == 0].max(), x0[y0 > 0].min()
-    assert below < 1.05 < above
-    assert below < x[6] < above
+@pytest.mark.filterwarnings("ignore:region 2 has only")
+def test_each_round_is_the_surrogates_suggestion_among_the_points_not_yet_run(onset_run):
+    """Round by round, the runner's points are what ``Surrogate.suggest`` gives for the
+    runs so far, the Monte Carlo inputs not yet run as candidates and the study's levels."""
+    res = onset_run[1]
+    plan = build_plan(parse_study(onset_study()), None)
+    sur = next(s for s in plan.surrogates if s.label == "adaptive")
+    tr = res["cases"][0]["methods"]["adaptive"]["training"]
+    x = np.array(tr["inputs"]["x1"])[:, None]
+    y = np.array(tr["outputs"]["y"])
+    rounds = np.array(tr["round"])
+    for r in (1, 2):
+        run, new = x[rounds < r], x[rounds == r]
+        pool = np.flatnonzero(not_in(plan.x_mc, run))
+        idx = sur.fresh().suggest(run, y[rounds < r], plan.x_mc[pool], len(new), [0.5, 1.0])
+        assert np.array_equal(plan.x_mc[pool[idx]], new)
+        assert not_in(plan.x_mc[pool], run).all()
 
 
 def test_results_are_byte_identical_across_batches_executors_and_resume(tmp_path):
@@ -194,6 +203,19 @@ def test_every_surrogate_statistic_has_its_own_interval_beside_the_wilson_one(on
     lo, hi = case["methods"]["adaptive"]["stats"]["y"]["surrogate_ci"]["exceedance"]["0.5"]
     assert f"P>0.5={case['methods']['adaptive']['stats']['y']['exceedance']['0.5']:.4f} " \
            f"[{lo:.3f}, {hi:.3f}]" in row  # fmt: skip
+
+
+def test_a_failing_suggest_is_a_warning_and_the_round_fills_space(tmp_path, monkeypatch):
+    def broken(self, X, y, candidates, n=1, levels=None):
+        raise ArithmeticError("no luck")
+
+    monkeypatch.setattr(CorePoly, "suggest", broken)
+    res = run_study(parse_study(step_study(design=ADAPTIVE)), tmp_path / "o")
+    entry = res["cases"][0]["methods"]["core-poly"]
+    assert entry["training"]["round"] == [0] * 6 + [1, 1, 2]
+    assert any(
+        "suggest failed (ArithmeticError: no luck)" in w for w in res["cases"][0]["warnings"]
+    )
 
 
 # -- bad input: one line naming the field and the fix ----------------------------------------

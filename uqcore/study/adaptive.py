@@ -6,8 +6,10 @@ successful runs of the design's output, asks it (:meth:`Surrogate.suggest`) for 
 ``batch`` points among the study's Monte Carlo inputs not yet run (they are the input
 distribution, so a count of candidates is probability), and runs them, until ``size``
 full-model runs are spent. With fewer successful runs than the surrogate has
-coefficients, or when ``suggest`` fails, the round takes the space-filling points of
-:func:`~uqcore.design_criteria.maximin_indices` instead (with a warning for the latter).
+coefficients ``suggest`` may still choose (the two-region surfaces bisect the gap between
+the threshold classes in 1-D); where it raises, the round takes the space-filling points
+of :func:`~uqcore.design_criteria.maximin_indices` instead (with a warning unless it
+simply had too few runs to fit).
 
 Every round goes through the evaluation store, and each suggestion depends only on the
 stored outputs, the Monte Carlo inputs and the surrogate's parameters, so a run resumed
@@ -103,14 +105,13 @@ def suggest_indices(
     y = ev.outputs.get(spec.output, np.full(len(x), np.nan))
     ok = ev.ok & np.isfinite(y)
     sur = surrogate.fresh()
-    if ok.sum() < sur.n_coefficients(x.shape[1]):
-        return maximin_indices(x, candidates, n)  # too few runs to fit: fill space first
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the fit's warnings are recorded by the final fit
             raw = sur.suggest(x[ok], y[ok], candidates, n, list(spec.levels))
-    except Exception as exc:  # recorded; the design goes on space-filling
-        notes.append(f"round {r}: suggest failed ({type(exc).__name__}: {exc}); maximin instead")
+    except Exception as exc:  # the design goes on space-filling
+        if ok.sum() >= sur.n_coefficients(x.shape[1]):  # not just too few runs to fit: say so
+            notes.append(f"round {r}: suggest failed ({type(exc).__name__}: {exc}); maximin")
         return maximin_indices(x, candidates, n)
     idx = np.asarray(raw).ravel()
     if idx.size and (
