@@ -192,7 +192,8 @@ def plot_exceedance(results: Mapping[str, Any], output: str, path: Path) -> Path
             for case in cases:
                 st = case["methods"].get(method, {}).get("stats", {}).get(output, {})
                 val = st.get("exceedance", {}).get(level)
-                ci = st.get("exceedance_ci", {}).get(level) or [np.nan, np.nan]
+                own = (st.get("surrogate_ci") or {}).get("exceedance", {}).get(level)
+                ci = own or st.get("exceedance_ci", {}).get(level) or [np.nan, np.nan]
                 p.append(np.nan if val is None else val)
                 lo.append(np.nan if ci[0] is None else ci[0])
                 hi.append(np.nan if ci[1] is None else ci[1])
@@ -205,7 +206,7 @@ def plot_exceedance(results: Mapping[str, Any], output: str, path: Path) -> Path
         ax.grid(alpha=0.3)
         ax.legend(fontsize="small")
     ci = results.get("exceedance_ci_method", "")
-    fig.suptitle(f"exceedance probability ({ci} confidence intervals)")
+    fig.suptitle(f"exceedance probability (surrogates: their own error; full model: {ci})")
     fig.tight_layout()
     fig.savefig(path, dpi=_DPI)
     plt.close(fig)
