@@ -117,6 +117,14 @@ def test_results_are_byte_identical_across_batches_executors_and_resume(tmp_path
     assert (tmp_path / "b" / "results.json").read_bytes() == first
     run_study(study.with_run(executor="process", workers=2, batch_size=2), tmp_path / "c")
     assert (tmp_path / "c" / "results.json").read_bytes() == first
+    from uqcore.executors import DaskExecutor
+
+    dask = DaskExecutor(workers=2)
+    try:
+        run_study(study.with_run(batch_size=3), tmp_path / "d", executor=dask)
+    finally:
+        dask.close()
+    assert (tmp_path / "d" / "results.json").read_bytes() == first
     run_study(study.with_run(batch_size=5), tmp_path / "a", resume=True)
     assert (tmp_path / "a" / "results.json").read_bytes() == first
     for name in ("training_adaptive.csv", "training_gp.csv", "samples.csv"):
