@@ -55,6 +55,7 @@ from uqcore.study.plan import (
 from uqcore.study.progress import Progress
 from uqcore.study.results import (
     TIMINGS_NAME,
+    AdaptiveDesign,
     CaseResult,
     CaseTimings,
     MethodTimings,
@@ -313,7 +314,7 @@ def _run_case(
     return result, timing, samples, stages
 
 
-def _adaptive_entry(ad: AdaptiveRun, spec: Any) -> dict[str, Any]:
+def _adaptive_entry(ad: AdaptiveRun, spec: Any) -> AdaptiveDesign:
     """The adaptive design's settings and rounds, for results.json (its points and
     their rounds are in the method's ``training``)."""
     return {
