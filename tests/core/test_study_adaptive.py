@@ -106,7 +106,6 @@ def test_each_round_is_the_surrogates_suggestion_among_the_points_not_yet_run(on
         pool = np.flatnonzero(not_in(plan.x_mc, run))
         idx = sur.fresh().suggest(run, y[rounds < r], plan.x_mc[pool], len(new), [0.5, 1.0])
         assert np.array_equal(plan.x_mc[pool[idx]], new)
-        assert not_in(plan.x_mc[pool], run).all()
 
 
 def test_results_are_byte_identical_across_batches_executors_and_resume(tmp_path):
@@ -175,6 +174,17 @@ def test_kill_9_in_the_rounds_then_resume_recomputes_nothing_and_matches(tmp_pat
     assert strip_timings(a) == strip_timings(json.loads((clean / "results.json").read_text()))
 
 
+def test_a_batch_of_suggestions_is_one_model_call(tmp_path, monkeypatch):
+    log = tmp_path / "calls.log"
+    monkeypatch.setenv("CORE_LOG", str(log))
+    design = {**ADAPTIVE, "size": 13, "batch": 3}
+    raw = step_study(design=design, monte_carlo={"sampler": "core-normal", "size": 50, "seed": 2})
+    raw["fixed"] = {"velocity": 1.2}
+    run_study(parse_study(raw), tmp_path / "o")
+    calls = [int(n) for n in log.read_text().split()]
+    assert calls == [1 + 6, 3, 3, 1]  # mean point and initial design, then the rounds
+
+
 def test_an_adaptive_design_section_gives_each_surrogate_its_own_sequence(tmp_path):
     raw = onset_study(design=ADAPTIVE)
     raw["surrogate"] = [{"name": "two-region-quadratic"}, {"name": "quadratic"}]
@@ -211,6 +221,17 @@ def test_every_surrogate_statistic_has_its_own_interval_beside_the_wilson_one(on
     lo, hi = case["methods"]["adaptive"]["stats"]["y"]["surrogate_ci"]["exceedance"]["0.5"]
     assert f"P>0.5={case['methods']['adaptive']['stats']['y']['exceedance']['0.5']:.4f} " \
            f"[{lo:.3f}, {hi:.3f}]" in row  # fmt: skip
+
+
+def test_points_already_run_are_no_longer_candidates(tmp_path, monkeypatch):
+    def first(self, X, y, candidates, n=1, levels=None):
+        return np.arange(n)  # always the first candidates offered
+
+    monkeypatch.setattr(CorePoly, "suggest", first)
+    study = parse_study(step_study(design=ADAPTIVE))
+    res = run_study(study, tmp_path / "o")
+    x = res["cases"][1]["methods"]["core-poly"]["training"]["inputs"]["x"]
+    assert x[6:] == build_plan(study, None).x_mc[:3, 0].tolist()  # 0, 1, then 2
 
 
 def test_a_failing_suggest_is_a_warning_and_the_round_fills_space(tmp_path, monkeypatch):
