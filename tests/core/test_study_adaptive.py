@@ -148,8 +148,6 @@ def test_kill_9_in_the_rounds_then_resume_recomputes_nothing_and_matches(tmp_pat
     study_file.write_text(dumps_toml(KILL_STUDY))
     killed, clean = tmp_path / "killed", tmp_path / "clean"
     proc = _uq(["run", str(study_file), "--out", str(killed), "-q"], {"CORE_SLEEP": "0.15"})
-    assert main_rc(["run", str(study_file), "--out", str(clean), "-q"]) == 0
-    n_total = _stored(clean / "evaluations.sqlite")
     prefetched = 2 * (1 + 6)  # both cases' mean point and initial design, in one pass
     store = killed / "evaluations.sqlite"
     deadline = time.time() + 60
@@ -161,6 +159,8 @@ def test_kill_9_in_the_rounds_then_resume_recomputes_nothing_and_matches(tmp_pat
     n_stored = _stored(store)
     assert prefetched + 3 <= n_stored < prefetched + 10, "not killed in the first case's rounds"
     assert not (killed / "results.json").exists()
+    assert main_rc(["run", str(study_file), "--out", str(clean), "-q"]) == 0
+    n_total = _stored(clean / "evaluations.sqlite")
 
     log = tmp_path / "evaluated.log"
     monkeypatch.setenv("CORE_LOG", str(log))
