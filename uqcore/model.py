@@ -80,6 +80,10 @@ class Model:
     #: Options that bound the work but never change a result (``max_steps``): left out of
     #: :meth:`cache_key`, so raising a bound reuses the stored evaluations.
     non_result_options: ClassVar[tuple[str, ...]] = ()
+    #: False for a model that must get all its runs of a study in one call (a job
+    #: submitted once, say): an adaptive design, whose runs depend on earlier results,
+    #: refuses it.
+    callable_repeatedly: ClassVar[bool] = True
 
     # -- options -------------------------------------------------------------------------
     @classmethod

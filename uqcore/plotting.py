@@ -408,7 +408,8 @@ def _exceedance_levels(cases: Sequence[Mapping[str, Any]], output: str) -> list[
 def _exceedance(case: Mapping[str, Any], method: str, output: str, level: str):
     st = case["methods"].get(method, {}).get("stats", {}).get(output, {})
     val = st.get("exceedance", {}).get(level)
-    ci = st.get("exceedance_ci", {}).get(level) or [None, None]
+    own = (st.get("surrogate_ci") or {}).get("exceedance", {}).get(level)  # the surrogate's error
+    ci = own or st.get("exceedance_ci", {}).get(level) or [None, None]
     return tuple(np.nan if v is None else float(v) for v in (val, ci[0], ci[1]))
 
 
@@ -498,7 +499,8 @@ def plot_exceedance(
     fig.suptitle(
         _title(
             f"exceedance probability {what}{where}",
-            f"bars: {ci} confidence intervals" if ci else "",
+            "bars: surrogates, their own error interval; full model, "
+            + (f"{ci} confidence interval" if ci else "Monte Carlo interval"),
         )
     )
     fig.savefig(path, dpi=_DPI)
