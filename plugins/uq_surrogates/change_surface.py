@@ -176,6 +176,40 @@ class ChangeSurface(TwoRegionSurrogate):
     def _boundary_side(self, X: NDArray[np.float64]) -> NDArray[np.bool_]:
         return self._signed_score(X) > 0
 
+    def _boundary_doubt(self, X, y, C, in_gap) -> NDArray[np.float64]:
+        """A committee's disagreement on each candidate's region, in [0, 1].
+
+        In n-D the boundary's direction and shape are as uncertain as its level: 24
+        bootstrap resamples of the training classes each fit the logistic classifier of
+        this boundary (on ``V``, or on the classifier's polynomial features) and vote,
+        with the fitted boundary, on the region of each candidate; the doubt is
+        ``2 min(q, 1 - q)`` for the fraction ``q`` voting region 2 (1: an even split).
+        """
+        from sklearn.linear_model import LogisticRegression
+
+        def features(V):
+            if self.boundary == "power-law":
+                return V
+            return (polynomial_features(V, self.powers_)[:, 1:] - self.fcenter_) / self.fscale_
+
+        F, Fc = features(self._coords(X)), features(self._coords(C))
+        region2 = y > self.threshold_
+        rng = np.random.default_rng(0)
+        votes = self._boundary_side(C).astype(float)
+        voters = 1
+        for _ in range(24):
+            idx = rng.integers(0, len(y), len(y))
+            if region2[idx].all() or not region2[idx].any():
+                continue
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                clf = LogisticRegression(C=float(self.C), max_iter=10_000)
+                clf.fit(F[idx], region2[idx])
+            votes += clf.decision_function(Fc) > 0
+            voters += 1
+        q = votes / voters
+        return np.maximum(2 * np.minimum(q, 1 - q), in_gap.astype(float))
+
     def _anchor_set(
         self, X: NDArray[np.float64], region2: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

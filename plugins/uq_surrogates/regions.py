@@ -372,8 +372,10 @@ class TwoRegionSurrogate(Surrogate):
         s_c = self._signed_score(C)
         lo, hi = self._gap(X, y)
         in_gap = (s_c > lo) & (s_c < hi)
-        p_gap = float(in_gap.mean())
         d = X.shape[1]
+        # boundary doubt per candidate (1-D and the fixed-shape change line: the gap)
+        disputed = in_gap.astype(float) if d == 1 else self._boundary_doubt(X, y, C, in_gap)
+        p_gap = float(disputed.mean())
         density = np.exp(-0.25 * np.sum(standardizer(C)(C) ** 2, axis=1))
         counts = [
             int((y <= self.threshold_).sum()) + int(self.anchor_weight > 0),
@@ -390,18 +392,26 @@ class TwoRegionSurrogate(Surrogate):
         if levels:
             doubt = self._level_doubt(X, y, C, s_c > 0, levels)
         if p_gap > GAP_TOLERANCE and 0.5 * p_gap >= doubt.mean():
-            band = np.flatnonzero(in_gap)
             if d == 1:
+                band = np.flatnonzero(in_gap)
                 order = band[np.argsort(s_c[band], kind="stable")]
                 picks = order[((np.arange(n) + 1) * len(order)) // (n + 1)]
                 unique = np.array(list(dict.fromkeys(picks.tolist())), dtype=np.int64)
                 return _complete(unique, X, C, n)
-            q1, q3 = np.quantile(s_c[band], [0.25, 0.75])
-            middle = in_gap & (s_c >= q1) & (s_c <= q3)
-            return _complete(maximin_indices(X, C, n, pool=middle, weight=density), X, C, n)
+            pool = disputed >= 0.5 * disputed.max()
+            if np.array_equal(disputed, in_gap.astype(float)):  # the gap: its middle half
+                q1, q3 = np.quantile(s_c[band], [0.25, 0.75])
+                pool = in_gap & (s_c >= q1) & (s_c <= q3)
+            weight = density * np.maximum(disputed, 1e-300)
+            return _complete(maximin_indices(X, C, n, pool=pool, weight=weight), X, C, n)
         if doubt.max() > 0:
             return maximin_indices(X, C, n, weight=doubt + 1e-300)
         return maximin_indices(X, C, n)
+
+    def _boundary_doubt(self, X, y, C, in_gap) -> NDArray[np.float64]:
+        """How disputed each candidate's region is, in [0, 1]; here the boundary's gap
+        (its level is the only freedom of a change line). See ChangeSurface's override."""
+        return in_gap.astype(float)
 
     def _suggest_unfitted(self, X, y, C, n) -> NDArray[np.int64]:
         """Too few runs to fit: in 1-D bisect the gap between the threshold classes, else

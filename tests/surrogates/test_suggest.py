@@ -124,7 +124,7 @@ def test_gp_picks_the_least_u_candidate():
     assert k == np.argmax(gp.predict(C, return_std=True)[1])
 
 
-def test_two_dimensional_suggestions_lie_in_the_boundary_band():
+def test_two_dimensional_suggestions_are_the_most_disputed_candidates():
     model = uqcore.load_model("curved-boundary")
     X = _lhs(2, 15, 0)
     C = _candidates(2)
@@ -132,6 +132,12 @@ def test_two_dimensional_suggestions_lie_in_the_boundary_band():
     y = _run(model, X)
     idx = s.suggest(X, y, C, n=4)
     lo, hi = s._gap(X, y)
-    score = s._signed_score(C[idx])
-    assert np.all((score > lo) & (score < hi))
+    score = s._signed_score(C)
+    doubt = s._boundary_doubt(X, y, C, (score > lo) & (score < hi))
+    assert 0 < doubt.mean() < 0.5  # a committee of bootstrap classifiers disagrees somewhere
+    assert np.all(doubt[idx] >= 0.5 * doubt.max())
     assert len(set(idx.tolist())) == 4
+    truth = model.margin(C) > 0
+    assert np.mean(truth[doubt > 0] != (s.region_of(C[doubt > 0]) == 2)) > np.mean(
+        truth[doubt == 0] != (s.region_of(C[doubt == 0]) == 2)
+    )  # the disputed candidates are where the fitted boundary errs
