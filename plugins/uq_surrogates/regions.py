@@ -346,16 +346,18 @@ class TwoRegionSurrogate(Surrogate):
     ) -> NDArray[np.int64]:
         """Candidates where the boundary, then the regional fits, are least certain.
 
-        Fits to ``(X, y)``, then per batch, in this order: (1) if candidates lie between
-        the nearest region-1 and region-2 training points (the boundary's plausible
-        range) with probability above ``GAP_TOLERANCE``: bisect that probability mass (1-D:
-        the candidates at its quantiles ``j / (n + 1)``; n-D: density-weighted maximin
-        among the middle half of the band, a classifier margin); (2) if a region has too
-        few points for a full quadratic and the band holds under ``FILL_BELOW`` of the
-        probability: maximin in that region; (3) with ``levels`` above the threshold: the
-        candidates most likely on the wrong side of a level, ``Phi(-|f - L| / s)`` with
-        ``s`` the jackknife spread of the regional fits, times the distance to the design;
-        (4) otherwise space-filling (the base class default). With fewer runs than
+        Fits to ``(X, y)``; the boundary's doubt is the probability of the candidates
+        whose region is disputed (:meth:`_boundary_doubt`; 1-D and the change line: those
+        between the nearest region-1 and region-2 training points). Then, in this order:
+        (1) if a region has at most a quadratic's coefficients of runs and the doubt is
+        under ``FILL_BELOW``: density-weighted maximin in that region; (2) if the doubt
+        exceeds ``GAP_TOLERANCE`` and half of it is at least the doubt at the levels:
+        bisect it (1-D: the candidates at the quantiles ``j / (n + 1)`` of the gap's
+        probability; n-D: density-weighted maximin among the most disputed candidates, a
+        classifier margin); (3) with ``levels`` above the threshold: the candidates most
+        likely on the wrong side of a level, ``Phi(-|f - L| / s)`` (``s``: jackknife
+        spread of the regional fits, or their gap to a fit one degree lower), times the
+        distance to the design; (4) otherwise space-filling. With fewer runs than
         coefficients it does not fit: in 1-D it bisects the gap between the threshold
         classes, otherwise it fills space.
         """
