@@ -130,22 +130,21 @@ class Surrogate(RegressorMixin, BaseEstimator):
 
         from uqcore import surrogate_error as se
 
-        X, y, X_mc, levels, z = se.interval_inputs(X, y, X_mc, levels, confidence)
-        f = self.predict(X_mc)
-        estimate = se.statistics_vector(f, levels)
+        Xa, ya, X_mca, level_list, z = se.interval_inputs(X, y, X_mc, levels, confidence)
+        f = self.predict(X_mca)
+        estimate = se.statistics_vector(f, level_list)
         replicates = []
-        for i in range(len(y)):
-            keep = np.arange(len(y)) != i
+        for i in range(len(ya)):
+            keep = np.arange(len(ya)) != i
             try:
-                model = clone(self).fit(X[keep], y[keep])
+                model = clone(self).fit(Xa[keep], ya[keep])
             except UQInputError:
                 continue  # too few points left for this surrogate
-            replicates.append(se.statistics_vector(model.predict(X_mc), levels))
-        sd = np.sqrt(
-            se.jackknife_variance(np.array(replicates)) + se.monte_carlo_sd(f, levels) ** 2
-        )
+            replicates.append(se.statistics_vector(model.predict(X_mca), level_list))
+        variance = se.jackknife_variance(np.array(replicates))
+        sd = np.sqrt(variance + se.monte_carlo_sd(f, level_list) ** 2)
         return se.report(
-            estimate, estimate - z * sd, estimate + z * sd, levels, confidence, "jackknife"
+            estimate, estimate - z * sd, estimate + z * sd, level_list, confidence, "jackknife"
         )
 
     # -- persistence -------------------------------------------------------------------

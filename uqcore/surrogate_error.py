@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy import stats
 
 from uqcore.errors import UQInputError
@@ -73,18 +73,20 @@ def report(
     }
 
 
-def interval_inputs(X, y, X_mc, levels, confidence):
+def interval_inputs(
+    X: ArrayLike, y: ArrayLike, X_mc: ArrayLike, levels: ArrayLike, confidence: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], list[float], float]:
     """Checked arrays for :meth:`Surrogate.statistic_intervals` and the z of ``confidence``."""
     if not (isinstance(confidence, (int, float)) and 0 < confidence < 1):
         raise UQInputError("confidence", f"must be in (0, 1), got {confidence!r}", "e.g. 0.95")
-    X_mc = np.asarray(X_mc, dtype=float)
-    if X_mc.ndim != 2 or len(X_mc) < 2:
+    samples = np.asarray(X_mc, dtype=float)
+    if samples.ndim != 2 or len(samples) < 2:
         raise UQInputError("X_mc", "needs a 2-D array of at least 2 Monte Carlo samples")
-    levels = [float(L) for L in levels]
+    level_list = [float(L) for L in np.atleast_1d(np.asarray(levels, dtype=float))]
     return (
         np.asarray(X, dtype=float),
         np.asarray(y, dtype=float),
-        X_mc,
-        levels,
+        samples,
+        level_list,
         z_value(confidence),
     )
