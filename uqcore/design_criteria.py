@@ -35,12 +35,14 @@ def maximin_indices(
     n: int,
     pool: NDArray[np.bool_] | None = None,
     weight: NDArray[np.float64] | None = None,
+    cap: float = np.inf,
 ) -> NDArray[np.int64]:
     """Greedy maximin: ``n`` candidates, each farthest from the design and earlier picks.
 
     Distances are in standardized coordinates; ``pool`` restricts the choice, ``weight``
-    multiplies the distance (e.g. a density weight). Ties go to the lowest index, so the
-    choice is deterministic.
+    multiplies the distance (e.g. a density weight); ``cap`` caps the distance, so that
+    with a weight the distance only keeps picks apart instead of pulling them into the
+    tails. Ties go to the lowest index, so the choice is deterministic.
     """
     C = np.asarray(candidates, dtype=float)
     std = standardizer(C)
@@ -52,7 +54,7 @@ def maximin_indices(
     for _ in range(int(n)):
         if not allowed.any():
             break
-        crit = np.where(allowed, np.minimum(dmin, 1e300) * w, -np.inf)
+        crit = np.where(allowed, np.minimum(dmin, min(cap, 1e300)) * w, -np.inf)
         k = int(np.argmax(crit))
         chosen.append(k)
         allowed[k] = False

@@ -28,6 +28,7 @@ from uqcore.surrogate import Surrogate
 from uqcore.surrogate_error import jackknife_variance
 
 GAP_TOLERANCE = 0.002  # boundary band probability below which suggest stops bisecting
+LEVEL_SPACING = 0.25  # standardized distance that keeps level-crossing picks apart
 FILL_BELOW = 0.1  # band probability below which a short region is filled first
 
 
@@ -357,7 +358,7 @@ class TwoRegionSurrogate(Surrogate):
         classifier margin); (3) with ``levels`` above the threshold: the candidates most
         likely on the wrong side of a level, ``Phi(-|f - L| / s)`` (``s``: jackknife
         spread of the regional fits, or their gap to a fit one degree lower), times the
-        distance to the design; (4) otherwise space-filling. With fewer runs than
+        distance to the design capped at ``LEVEL_SPACING``; (4) otherwise space-filling. With fewer runs than
         coefficients it does not fit: in 1-D it bisects the gap between the threshold
         classes, otherwise it fills space.
         """
@@ -407,7 +408,7 @@ class TwoRegionSurrogate(Surrogate):
             weight = density * np.maximum(disputed, 1e-300)
             return _complete(maximin_indices(X, C, n, pool=pool, weight=weight), X, C, n)
         if doubt.max() > 0:
-            return maximin_indices(X, C, n, weight=doubt + 1e-300)
+            return maximin_indices(X, C, n, weight=doubt + 1e-300, cap=LEVEL_SPACING)
         return maximin_indices(X, C, n)
 
     def _boundary_doubt(self, X, y, C, in_gap) -> NDArray[np.float64]:
