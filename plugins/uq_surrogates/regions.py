@@ -403,7 +403,7 @@ class TwoRegionSurrogate(Surrogate):
                 return _complete(unique, X, C, n)
             pool = disputed >= 0.5 * disputed.max()
             if np.array_equal(disputed, in_gap.astype(float)):  # the gap: its middle half
-                q1, q3 = np.quantile(s_c[band], [0.25, 0.75])
+                q1, q3 = np.quantile(s_c[in_gap], [0.25, 0.75])
                 pool = in_gap & (s_c >= q1) & (s_c <= q3)
             weight = density * np.maximum(disputed, 1e-300)
             return _complete(maximin_indices(X, C, n, pool=pool, weight=weight), X, C, n)

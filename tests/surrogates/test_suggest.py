@@ -141,3 +141,19 @@ def test_two_dimensional_suggestions_are_the_most_disputed_candidates():
     assert np.mean(truth[doubt > 0] != (s.region_of(C[doubt > 0]) == 2)) > np.mean(
         truth[doubt == 0] != (s.region_of(C[doubt == 0]) == 2)
     )  # the disputed candidates are where the fitted boundary errs
+
+
+def test_change_line_suggestions_lie_in_the_middle_of_its_gap():
+    model = uqcore.load_model("curved-boundary")
+    X = _lhs(2, 20, 0)  # 13 and 7 runs: both regions can fit a quadratic
+    y = _run(model, X)
+    C = _candidates(2)
+    s = uqcore.load_surrogate("two-region-quadratic")
+    idx = s.suggest(X, y, C, n=3)
+    assert min((y <= s.threshold_).sum(), (y > s.threshold_).sum()) > 6
+    lo, hi = s._gap(X, y)
+    score = s._signed_score(C)
+    inside = score[(score > lo) & (score < hi)]
+    q1, q3 = np.quantile(inside, [0.25, 0.75])
+    assert np.all((score[idx] >= q1) & (score[idx] <= q3))
+    assert len(set(idx.tolist())) == 3
