@@ -28,6 +28,7 @@ from uqcore.surrogate import Surrogate
 from uqcore.surrogate_error import jackknife_variance
 
 GAP_TOLERANCE = 0.002  # boundary band probability below which suggest stops bisecting
+LEVEL_SPACING = 0.25  # standardized distance that keeps level-crossing picks apart
 FILL_BELOW = 0.1  # band probability below which a short region is filled first
 
 
@@ -346,16 +347,18 @@ class TwoRegionSurrogate(Surrogate):
     ) -> NDArray[np.int64]:
         """Candidates where the boundary, then the regional fits, are least certain.
 
-        Fits to ``(X, y)``, then per batch, in this order: (1) if candidates lie between
-        the nearest region-1 and region-2 training points (the boundary's plausible
-        range) with probability above ``GAP_TOLERANCE``: bisect that probability mass (1-D:
-        the candidates at its quantiles ``j / (n + 1)``; n-D: density-weighted maximin
-        among the middle half of the band, a classifier margin); (2) if a region has too
-        few points for a full quadratic and the band holds under ``FILL_BELOW`` of the
-        probability: maximin in that region; (3) with ``levels`` above the threshold: the
-        candidates most likely on the wrong side of a level, ``Phi(-|f - L| / s)`` with
-        ``s`` the jackknife spread of the regional fits, times the distance to the design;
-        (4) otherwise space-filling (the base class default). With fewer runs than
+        Fits to ``(X, y)``; the boundary's doubt is the probability of the candidates
+        whose region is disputed (:meth:`_boundary_doubt`; 1-D and the change line: those
+        between the nearest region-1 and region-2 training points). Then, in this order:
+        (1) if a region has at most a quadratic's coefficients of runs and the doubt is
+        under ``FILL_BELOW``: density-weighted maximin in that region; (2) if the doubt
+        exceeds ``GAP_TOLERANCE`` and half of it is at least the doubt at the levels:
+        bisect it (1-D: the candidates at the quantiles ``j / (n + 1)`` of the gap's
+        probability; n-D: density-weighted maximin among the most disputed candidates, a
+        classifier margin); (3) with ``levels`` above the threshold: the candidates most
+        likely on the wrong side of a level, ``Phi(-|f - L| / s)`` (``s``: jackknife
+        spread of the regional fits, or their gap to a fit one degree lower), times the
+        distance to the design capped at ``LEVEL_SPACING``; (4) otherwise space-filling. With fewer runs than
         coefficients it does not fit: in 1-D it bisects the gap between the threshold
         classes, otherwise it fills space.
         """
@@ -372,8 +375,10 @@ class TwoRegionSurrogate(Surrogate):
         s_c = self._signed_score(C)
         lo, hi = self._gap(X, y)
         in_gap = (s_c > lo) & (s_c < hi)
-        p_gap = float(in_gap.mean())
         d = X.shape[1]
+        # boundary doubt per candidate (1-D and the fixed-shape change line: the gap)
+        disputed = in_gap.astype(float) if d == 1 else self._boundary_doubt(X, y, C, in_gap)
+        p_gap = float(disputed.mean())
         density = np.exp(-0.25 * np.sum(standardizer(C)(C) ** 2, axis=1))
         counts = [
             int((y <= self.threshold_).sum()) + int(self.anchor_weight > 0),
@@ -390,18 +395,26 @@ class TwoRegionSurrogate(Surrogate):
         if levels:
             doubt = self._level_doubt(X, y, C, s_c > 0, levels)
         if p_gap > GAP_TOLERANCE and 0.5 * p_gap >= doubt.mean():
-            band = np.flatnonzero(in_gap)
             if d == 1:
+                band = np.flatnonzero(in_gap)
                 order = band[np.argsort(s_c[band], kind="stable")]
                 picks = order[((np.arange(n) + 1) * len(order)) // (n + 1)]
                 unique = np.array(list(dict.fromkeys(picks.tolist())), dtype=np.int64)
                 return _complete(unique, X, C, n)
-            q1, q3 = np.quantile(s_c[band], [0.25, 0.75])
-            middle = in_gap & (s_c >= q1) & (s_c <= q3)
-            return _complete(maximin_indices(X, C, n, pool=middle, weight=density), X, C, n)
+            pool = disputed >= 0.5 * disputed.max()
+            if np.array_equal(disputed, in_gap.astype(float)):  # the gap: its middle half
+                q1, q3 = np.quantile(s_c[in_gap], [0.25, 0.75])
+                pool = in_gap & (s_c >= q1) & (s_c <= q3)
+            weight = density * np.maximum(disputed, 1e-300)
+            return _complete(maximin_indices(X, C, n, pool=pool, weight=weight), X, C, n)
         if doubt.max() > 0:
-            return maximin_indices(X, C, n, weight=doubt + 1e-300)
+            return maximin_indices(X, C, n, weight=doubt + 1e-300, cap=LEVEL_SPACING)
         return maximin_indices(X, C, n)
+
+    def _boundary_doubt(self, X, y, C, in_gap) -> NDArray[np.float64]:
+        """How disputed each candidate's region is, in [0, 1]; here the boundary's gap
+        (its level is the only freedom of a change line). See ChangeSurface's override."""
+        return in_gap.astype(float)
 
     def _suggest_unfitted(self, X, y, C, n) -> NDArray[np.int64]:
         """Too few runs to fit: in 1-D bisect the gap between the threshold classes, else
