@@ -17,6 +17,7 @@ from uq_surrogates.two_region import TwoRegionQuadratic
 from uq_testmodels.hopf import HopfOscillator
 from uq_testmodels.ishigami import Ishigami
 from uq_testmodels.jump import Jump
+from uq_testmodels.onset import Boundary4D, CurvedBoundary, SubcriticalOnset, SupercriticalOnset
 
 from uqcore.plugins import get_registry
 from uqcore.testing import (
@@ -33,6 +34,10 @@ MODELS = {
     "ishigami": Ishigami(),
     "jump": Jump(),
     "hopf": HopfOscillator(),
+    **{
+        cls.name: cls()
+        for cls in (SubcriticalOnset, SupercriticalOnset, CurvedBoundary, Boundary4D)
+    },
     "delta-wing": DeltaWingModel(**DELTA_WING),
 }
 SAMPLERS = {
