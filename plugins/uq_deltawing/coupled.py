@@ -129,6 +129,8 @@ class MarchResult:
     substeps: NDArray[np.int64] | None = None  # structural steps per aerodynamic step
     q_history: Array | None = None  # (n_steps_max + 1, batch, n), NaN after a sample ends
     tip_history: Array | None = None  # (n_steps_max + 1, batch)
+    settled: NDArray[np.bool_] | None = None  # saturate mode: the envelope settled
+    settle_time: Array | None = None  # saturate mode: time it settled (else the cap)
 
 
 def cubic_force(cubic_flat: Array, q: Array) -> Array:
@@ -169,7 +171,12 @@ def _time_loop(
     max_sub = 0
     n_failed = 0
     for k in range(n_max_steps):
-        nb = int(np.count_nonzero(smp.n_steps > k))
+        # running samples: a prefix of the chunk (most steps first), with holes where
+        # samples settled (saturate mode); those are masked out in the kernels
+        running = np.flatnonzero(smp.n_steps > k)
+        if running.size == 0:
+            break
+        nb = int(running[-1]) + 1
         nt = -(-nb // TILE)
         sa.product(nt, P)
         max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win))
@@ -210,6 +217,10 @@ def march(
     omega_dt_max: float = OMEGA_DT_MAX,
     threads: int = 1,
     kernel: str = "simd",
+    saturate: bool = False,
+    saturation_tol: float = 1.0e-3,
+    saturation_cycles: int = 5,
+    saturation_floor: float = 1.0e-4,
 ) -> MarchResult:
     """March a batch of coupled samples for ``sim_time`` seconds.
 
@@ -256,19 +267,30 @@ def march(
     kernel
         ``"simd"`` (default, vectorized over samples) or ``"scalar"`` (the per-sample loop,
         its reference); they agree to round-off.
+    saturate, saturation_tol, saturation_cycles, saturation_floor
+        Run to saturation: ``sim_time`` becomes a cap, and each sample stops at the first
+        tip maximum where its last ``saturation_cycles + 1`` maxima (cubic Hermite
+        interpolated) differ by at most ``saturation_tol`` of the largest, or where the
+        whole last cycle stayed below ``saturation_floor`` (``|w_tip / h|``, decayed).
+        Its outputs are then over those last ``saturation_cycles`` cycles (from maximum
+        to maximum, trapezoids); a sample that never settles keeps the fixed-time
+        outputs of the cap. A settled sample takes no further step.
 
     Returns
     -------
     MarchResult
         ``rms_tip`` (root mean square) and ``peak_tip`` of ``w_tip / h`` over the window;
         ``lco_frequency_hz`` from the spacing of the tip maxima in the window (0 when fewer
-        than two), whether the motion decays or is a limit cycle.
+        than two), whether the motion decays or is a limit cycle. With ``saturate`` also
+        ``settled`` and ``settle_time``.
     """
     kw = dict(
         step_length=step_length, sim_time=sim_time, rms_fraction=rms_fraction,
         angle_of_attack=angle_of_attack, subiteration_tol=subiteration_tol,
         max_subiterations=max_subiterations, divergence_limit=divergence_limit,
-        record=record, omega_dt_max=omega_dt_max, kernel=kernel,
+        record=record, omega_dt_max=omega_dt_max, kernel=kernel, saturate=bool(saturate),
+        saturation_tol=float(saturation_tol), saturation_cycles=int(saturation_cycles),
+        saturation_floor=float(saturation_floor),
     )  # fmt: skip
     if kernel not in KERNELS:
         raise UQInputError(
@@ -314,20 +336,18 @@ def _merge(parts: list[tuple[NDArray[np.intp], MarchResult]], b: int) -> MarchRe
         final_state=np.empty((b, first.final_state.shape[1])),
         substeps=np.empty(b, dtype=np.int64),
     )  # fmt: skip
+    names = ["rms_tip", "peak_tip", "lco_frequency_hz", "n_steps", "dt", "final_state"]
+    names.append("substeps")
+    if first.settled is not None:
+        out.settled = np.empty(b, dtype=bool)
+        out.settle_time = np.empty(b)
+        names += ["settled", "settle_time"]
     n_hist = max(r.q_history.shape[0] for _, r in parts) if first.q_history is not None else 0
     if first.q_history is not None:
         out.q_history = np.full((n_hist, b, first.q_history.shape[2]), np.nan)
         out.tip_history = np.full((n_hist, b), np.nan)
     for idx, r in parts:
-        for name in (
-            "rms_tip",
-            "peak_tip",
-            "lco_frequency_hz",
-            "n_steps",
-            "dt",
-            "final_state",
-            "substeps",
-        ):
+        for name in names:
             getattr(out, name)[idx] = getattr(r, name)
         out.failures.update({int(idx[i]): why for i, why in r.failures.items()})
         out.max_subiterations_used = max(out.max_subiterations_used, r.max_subiterations_used)
@@ -370,6 +390,10 @@ def _march_chunk(
     record: bool,
     omega_dt_max: float,
     kernel: str = "simd",
+    saturate: bool = False,
+    saturation_tol: float = 1.0e-3,
+    saturation_cycles: int = 5,
+    saturation_floor: float = 1.0e-4,
 ) -> MarchResult:
     """:func:`march` for one chunk of samples.
 
@@ -475,11 +499,18 @@ def _march_chunk(
         Bn=sa.Bn, Cy=sa.Cy, Cu=sa.Cu, D=np.ascontiguousarray(sa.D), alpha=alpha, tri=tri,
         coef=coef, tip_shape=tip_shape, tol=float(subiteration_tol),
         max_sub=int(max_subiterations), limit=float(divergence_limit),
-        t_start=float(t_start), record=bool(record),
+        t_start=float(t_start), record=bool(record), saturate=bool(saturate),
+        sat_tol=float(saturation_tol), sat_floor=float(saturation_floor),
+        sat_cycles=int(saturation_cycles),
     )  # fmt: skip
+    nr = int(saturation_cycles) + 1 if saturate else 1
     win = Window(
         sum2, count, peak, first_max, last_max, n_max, prev_v, failed, fail_t, z_end, q_hist,
-        tip_hist,
+        tip_hist, prev_tip=_rows_dot(z[:, :n], tip_shape), cyc_int=np.zeros(b),
+        cyc_peak=np.zeros(b), n_cyc=np.zeros(b, dtype=np.int64), ring_amp=np.zeros((b, nr)),
+        ring_t=np.zeros((b, nr)), ring_int=np.zeros((b, nr)), ring_peak=np.zeros((b, nr)),
+        settled=np.zeros(b, dtype=bool), settle_t=np.zeros(b), sat_rms=np.zeros(b),
+        sat_peak=np.zeros(b), sat_freq=np.zeros(b),
     )  # fmt: skip
     if kernel == "simd":  # (component, sample) layout, history newest first
         state: tuple = (
@@ -496,6 +527,11 @@ def _march_chunk(
         rms = np.sqrt(sum2 / np.maximum(count, 1.0))
         span = last_max - first_max
         freq = np.where(n_max >= 2, (n_max - 1) / np.where(span > 0, span, 1.0), 0.0)
+    settled = win.settled
+    if saturate:  # settled samples: the statistics of their settled cycles
+        rms = np.where(settled, win.sat_rms, rms)
+        peak = np.where(settled, win.sat_peak, peak)
+        freq = np.where(settled, win.sat_freq, freq)
     inv = np.empty_like(order)
     inv[order] = np.arange(b)
     inv = inv[:b_real]  # the real samples, in the order given
@@ -509,13 +545,16 @@ def _march_chunk(
         rms_tip=rms[inv],
         peak_tip=peak[inv],
         lco_frequency_hz=freq[inv],
-        n_steps=steps_in[:b_real].copy(),
+        n_steps=steps[inv],  # as planned, or cut where a sample settled
         dt=dt_in[:b_real].copy(),
         failures=failures,
         max_subiterations_used=max_sub,
         final_state=z_end[inv],
         substeps=nsub[inv],
     )
+    if saturate:
+        result.settled = settled[inv]
+        result.settle_time = np.where(settled, win.settle_t, steps * dt)[inv]
     for i in failures:
         result.rms_tip[i] = result.peak_tip[i] = result.lco_frequency_hz[i] = np.nan
     if record:

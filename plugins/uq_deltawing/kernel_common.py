@@ -45,6 +45,10 @@ class Coupling(NamedTuple):
     limit: float  # divergence limit on |qb|
     t_start: float  # start of the output window, s
     record: bool  # keep the histories
+    saturate: bool  # stop each sample when its limit-cycle envelope has settled
+    sat_tol: float  # relative change of the cycle amplitudes that counts as settled
+    sat_floor: float  # cycle peak |tip| below which a decaying sample counts as settled
+    sat_cycles: int  # cycles compared (the last sat_cycles + 1 maxima)
 
 
 class Samples(NamedTuple):
@@ -81,6 +85,20 @@ class Window(NamedTuple):
     z_end: Array  # (b, 2n) state at the sample's last step
     q_hist: Array  # (steps + 1, b, n) when recording
     tip_hist: Array  # (steps + 1, b) when recording
+    # saturation tracking (kept small and unused unless Coupling.saturate)
+    prev_tip: Array  # tip at the previous step
+    cyc_int: Array  # integral of tip^2 dt since the last maximum
+    cyc_peak: Array  # max |tip| since the last maximum
+    n_cyc: NDArray[np.int64]  # tip maxima seen since t = 0
+    ring_amp: Array  # (b, sat_cycles + 1) tip at the last maxima (interpolated)
+    ring_t: Array  # (b, sat_cycles + 1) their times
+    ring_int: Array  # (b, sat_cycles + 1) integral of tip^2 over the cycle ending there
+    ring_peak: Array  # (b, sat_cycles + 1) max |tip| over that cycle
+    settled: NDArray[np.bool_]
+    settle_t: Array  # time the sample settled
+    sat_rms: Array  # rms, peak and frequency over the settled cycles
+    sat_peak: Array
+    sat_freq: Array
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -97,7 +115,7 @@ def end_of_step(k, nb, z, smp, cpl, win, diverged):
     dt, tip_shape = smp.dt, cpl.tip_shape
     for b in range(nb):
         diverged[b] = False
-        if win.failed[b]:
+        if win.failed[b] or smp.n_steps[b] <= k:  # failed, or settled and stopped
             continue
         amp = 0.0
         for i in range(n):
@@ -130,8 +148,80 @@ def end_of_step(k, nb, z, smp, cpl, win, diverged):
                     win.first_max[b] = tc
                 win.last_max[b] = tc
                 win.n_max[b] += 1
+        if cpl.saturate:
+            _track_cycles(k, b, t, dt[b], tip, vtip, z, smp, cpl, win)
         win.prev_v[b] = vtip
         if cpl.record:
             for i in range(n):
                 win.q_hist[k + 1, b, i] = z[i, b]
             win.tip_hist[k + 1, b] = tip
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _track_cycles(k, b, t, dt, tip, vtip, z, smp, cpl, win):
+    """Saturation test of sample b at the end of step k (time ``t``).
+
+    A cycle runs from one tip maximum to the next. At a maximum (the tip velocity turns
+    from positive to non-positive within the step, at the linearly interpolated fraction
+    ``th``) the tip there is the cubic Hermite interpolant of the step's end values and
+    velocities, and ``integral tip^2 dt`` is split between the two cycles (trapezoids).
+    The sample has settled when the last ``sat_cycles + 1`` maxima differ by at most
+    ``sat_tol`` of the largest, or when the whole last cycle stayed below ``sat_floor``:
+    then its rms, peak and frequency over the last ``sat_cycles`` cycles are kept and its
+    step count is cut to ``k + 1``, so that it takes no further step.
+    """
+    y0 = win.prev_tip[b]
+    pv = win.prev_v[b]
+    win.prev_tip[b] = tip
+    if pv > 0.0 and vtip <= 0.0:
+        th = pv / (pv - vtip)
+        th2 = th * th
+        th3 = th2 * th
+        amp = (
+            (2.0 * th3 - 3.0 * th2 + 1.0) * y0
+            + (th3 - 2.0 * th2 + th) * dt * pv
+            + (3.0 * th2 - 2.0 * th3) * tip
+            + (th3 - th2) * dt * vtip
+        )
+        tc = t - dt + th * dt
+        R = win.ring_amp.shape[1]
+        j = win.n_cyc[b]
+        slot = j % R
+        win.ring_amp[b, slot] = amp
+        win.ring_t[b, slot] = tc
+        win.ring_int[b, slot] = win.cyc_int[b] + 0.5 * (y0 * y0 + amp * amp) * th * dt
+        win.ring_peak[b, slot] = max(win.cyc_peak[b], abs(y0), abs(amp))
+        win.cyc_int[b] = 0.5 * (amp * amp + tip * tip) * (1.0 - th) * dt
+        win.cyc_peak[b] = max(abs(amp), abs(tip))
+        win.n_cyc[b] = j + 1
+        nc = cpl.sat_cycles
+        if j >= nc:  # maxima j - nc .. j: nc whole cycles
+            lo = amp
+            hi = amp
+            total = 0.0
+            peak = 0.0
+            for c in range(nc + 1):
+                a = win.ring_amp[b, (j - c) % R]
+                lo = min(lo, a)
+                hi = max(hi, a)
+                if c < nc:
+                    total += win.ring_int[b, (j - c) % R]
+                    peak = max(peak, win.ring_peak[b, (j - c) % R])
+            span = tc - win.ring_t[b, (j - nc) % R]
+            level = max(abs(lo), abs(hi))
+            steady = hi - lo <= cpl.sat_tol * level
+            decayed = win.ring_peak[b, slot] < cpl.sat_floor
+            if (steady or decayed) and span > 0.0:
+                win.settled[b] = True
+                win.settle_t[b] = t
+                win.sat_rms[b] = np.sqrt(total / span)
+                win.sat_peak[b] = peak
+                win.sat_freq[b] = nc / span
+                smp.n_steps[b] = k + 1
+                for i in range(z.shape[0]):
+                    win.z_end[b, i] = z[i, b]
+        return
+    else:
+        win.cyc_int[b] += 0.5 * (y0 * y0 + tip * tip) * dt
+        if abs(tip) > win.cyc_peak[b]:
+            win.cyc_peak[b] = abs(tip)

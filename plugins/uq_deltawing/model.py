@@ -97,14 +97,19 @@ class DeltaWingModel(Model):
         kg/m^3.
     angle_of_attack
         Steady angle of attack, degrees.
-    sim_time, rms_fraction
-        Simulated time (s) and the final fraction of it used for the outputs.
+    sim_time
+        Simulated time (s), or ``"saturate"``: march each sample until its limit cycle
+        has settled, at most ``max_sim_time`` s (a sample that never settles has the
+        fixed-time outputs of ``max_sim_time``); see "Running to saturation" in
+        ``docs/coupled.md``.
+    rms_fraction
+        The final fraction of the simulated time used for the outputs.
     dt_factor
         Step length ``U dt`` in root panel chords (1: the paper's dt = panel chord / U),
         at most 10.
     max_steps
         Most time steps one sample may take (``sim_time U / step length`` at the highest
-        velocity, 200 m/s); more is refused when the model is built, so a mistyped
+        velocity, 200 m/s; ``max_sim_time`` when marching to saturation); more is refused when the model is built, so a mistyped
         ``sim_time`` cannot run for days.
     subiteration_tol, max_subiterations
         Fluid-structure subiteration: relative change of the generalized forces, cap.
@@ -128,6 +133,16 @@ class DeltaWingModel(Model):
         Step kernel of the time march: ``"simd"`` (vectorized over samples, the default)
         or ``"scalar"`` (one loop per sample, its reference); the same results to
         round-off, each bit-identical whatever the batch.
+    max_sim_time
+        Cap on the simulated time of ``sim_time = "saturate"`` (s).
+    saturation_tol
+        Settled when the last ``saturation_cycles + 1`` tip maxima differ by at most this
+        fraction of the largest; the outputs ``settled`` (1 or 0) and ``settle_time`` (s;
+        the cap when not settled) say whether and when.
+    saturation_cycles
+        Cycles compared, and the outputs are over.
+    saturation_floor
+        Settled (decayed) when a whole cycle stays below this ``|w_tip / h|``.
     """
 
     name = "delta-wing"
@@ -143,6 +158,8 @@ class DeltaWingModel(Model):
         OutputSpec("lco_frequency_hz", "Hz", "tip oscillation frequency in the window (0: none)"),
         OutputSpec("flutter_speed", "m/s", "linear flutter speed (compute_flutter=True)"),
         OutputSpec("flutter_frequency_hz", "Hz", "linear flutter frequency (compute_flutter=True)"),
+        OutputSpec("settled", "1", "1 where the limit cycle settled (sim_time='saturate')"),
+        OutputSpec("settle_time", "s", "time it settled, else the cap (sim_time='saturate')"),
     )
 
     def __init__(
@@ -172,6 +189,10 @@ class DeltaWingModel(Model):
         mesh: int | None = None,
         inplane: str = "modes",
         kernel: str = "simd",
+        max_sim_time: float = 60.0,
+        saturation_tol: float = 1e-3,
+        saturation_cycles: int = 5,
+        saturation_floor: float = 1e-4,
     ) -> None:
         o = "options."
         self.root_chord = as_float(root_chord, o + "root_chord", low=0.0, low_open=True)
@@ -189,7 +210,20 @@ class DeltaWingModel(Model):
         )
         self.air_density = as_float(air_density, o + "air_density")
         self.angle_of_attack = as_float(angle_of_attack, o + "angle_of_attack")
-        self.sim_time = as_float(sim_time, o + "sim_time")
+        if isinstance(sim_time, str):
+            self.sim_time: float | str = as_choice(sim_time, o + "sim_time", ("saturate",))
+        else:
+            self.sim_time = as_float(sim_time, o + "sim_time")
+        self.max_sim_time = as_float(max_sim_time, o + "max_sim_time", low=0.0, low_open=True)
+        self.saturation_tol = as_float(
+            saturation_tol, o + "saturation_tol", low=0.0, high=1.0, low_open=True
+        )
+        self.saturation_cycles = as_int(
+            saturation_cycles, o + "saturation_cycles", low=1, high=1000
+        )
+        self.saturation_floor = as_float(
+            saturation_floor, o + "saturation_floor", low=0.0, low_open=True
+        )
         self.rms_fraction = as_float(rms_fraction, o + "rms_fraction")
         self.dt_factor = as_float(
             dt_factor, o + "dt_factor", low=0.0, high=MAX_DT_FACTOR, low_open=True
@@ -211,7 +245,7 @@ class DeltaWingModel(Model):
         checks = [
             ("air_density", self.air_density > 0, "must be positive", "sea level is 1.225 kg/m^3"),
             ("damping_ratio", 0 <= self.damping_ratio < 1, "must lie in [0, 1)", "use e.g. 0.01"),
-            ("sim_time", self.sim_time > 0, "must be positive", "the paper uses 2.0 s"),
+            ("sim_time", self.time_span > 0, "must be positive", "the paper uses 2.0 s"),
             ("rms_fraction", 0 < self.rms_fraction <= 1, "must lie in (0, 1]", "the paper uses 0.25"),
             ("subiteration_tol", self.subiteration_tol > 0, "must be positive", "use e.g. 1e-6"),
             ("max_subiterations", self.max_subiterations >= 1, "must be >= 1", "use e.g. 10"),
@@ -229,12 +263,39 @@ class DeltaWingModel(Model):
         # the most steps one sample takes: at the highest velocity, dt = step length / U
         u_max = max(float(spec.upper or 0.0) for spec in self.inputs if spec.name == "velocity")
         step_length = self.dt_factor * self.root_chord / self.n_chordwise
+        name = "max_sim_time" if self.saturate else "sim_time"
         check_steps(
-            self.sim_time * u_max / step_length,
-            "options.sim_time",
+            self.time_span * u_max / step_length,
+            "options." + name,
             self.max_steps,
-            f"one run at {u_max:g} m/s (sim_time * U / step length)",
+            f"one run at {u_max:g} m/s ({name} * U / step length)",
         )
+        if self.saturate:
+            self._check_cap()
+
+    @property
+    def saturate(self) -> bool:
+        """Whether samples march to saturation (``sim_time = "saturate"``)."""
+        return self.sim_time == "saturate"
+
+    @property
+    def time_span(self) -> float:
+        """Simulated time of a run (s): ``sim_time``, or the cap ``max_sim_time``."""
+        return self.max_sim_time if isinstance(self.sim_time, str) else self.sim_time
+
+    def _check_cap(self) -> None:
+        """Refuse a cap too short to compare the cycles: at least ``saturation_cycles + 1``
+        periods of the first natural mode at the reference plate (the limit cycle is
+        faster: the first two modes coalesce)."""
+        period = 1.0 / float(self.plate.frequencies_hz[0])
+        need = (self.saturation_cycles + 1) * period
+        if self.max_sim_time < need:
+            raise UQInputError(
+                "options.max_sim_time",
+                f"{self.max_sim_time:g} s is shorter than {self.saturation_cycles + 1} "
+                f"oscillation periods ({need:.3g} s at {1 / period:.3g} Hz)",
+                f"give max_sim_time >= {need:.3g} s (e.g. 60) or fewer saturation_cycles",
+            )
 
     _CACHED = ("geometry", "plate", "vlm", "aero", "structure", "linear")
 
@@ -345,7 +406,7 @@ class DeltaWingModel(Model):
             velocity=U,
             force_factor=self.load_factor * U**2 / h**2,
             step_length=float(self.vlm.step_length),
-            sim_time=self.sim_time if sim_time is None else sim_time,
+            sim_time=self.time_span if sim_time is None else sim_time,
             rms_fraction=self.rms_fraction,
             angle_of_attack=np.deg2rad(self.angle_of_attack),
             q0=q0,
@@ -354,6 +415,10 @@ class DeltaWingModel(Model):
             record=record,
             threads=threads_from_env(),
             kernel=self.kernel,
+            saturate=self.saturate and sim_time is None,
+            saturation_tol=self.saturation_tol,
+            saturation_cycles=self.saturation_cycles,
+            saturation_floor=self.saturation_floor,
         )
 
     def _evaluate(self, batch: dict[str, Array]) -> Mapping[str, Array]:
@@ -363,6 +428,9 @@ class DeltaWingModel(Model):
             "peak_tip": res.peak_tip,
             "lco_frequency_hz": res.lco_frequency_hz,
         }
+        if res.settled is not None:
+            out["settled"] = res.settled.astype(float)
+            out["settle_time"] = res.settle_time
         if self.compute_flutter:
             uf, ff = self.flutter_speeds(batch["thickness"], batch["youngs_modulus"])
             out["flutter_speed"], out["flutter_frequency_hz"] = uf, ff

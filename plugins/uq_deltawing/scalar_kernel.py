@@ -100,7 +100,7 @@ def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
             for jj in range(m):
                 acc += Cu[o, jj] * u[jj]
             yfree[o] = acc
-        if win.failed[b]:
+        if win.failed[b] or smp.n_steps[b] <= k:  # failed, or settled
             continue
         hb = smp.dt[b] / S
         hb_h, hb_hU, hb_g = h[b], hU[b], g[b]

@@ -197,7 +197,7 @@ def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
         for l in range(T):
             b = lo + l
             # samples past nb (finished, or padding) take part masked out, never active
-            NS[l] = 0 if (l >= L or failed[b]) else nsub[b]
+            NS[l] = 0 if (l >= L or failed[b] or smp.n_steps[b] <= k) else nsub[b]
             HS[l] = hs[b]
             GH[l] = gh[b]
             GHU[l] = ghU[b]

@@ -36,7 +36,7 @@ from scipy.special import roots_legendre
 
 from uqcore.errors import UQInputError
 from uqcore.model import InputSpec, Model, OutputSpec
-from uqcore.options import DEFAULT_MAX_STEPS, as_float, as_int, check_steps
+from uqcore.options import DEFAULT_MAX_STEPS, as_choice, as_float, as_int, check_steps
 from uqcore.params import RandomParameter
 
 VARIANTS = ("supercritical", "subcritical")
@@ -82,6 +82,114 @@ def integrate_hopf(
             if step >= n_steps - n_keep:
                 sum_sq += x * x
     return np.sqrt(sum_sq / n_keep)
+
+
+def integrate_hopf_to_saturation(
+    mu: NDArray[np.float64],
+    omega: float,
+    r0: float,
+    t_cap: float,
+    dt: float,
+    variant: str = "supercritical",
+    tol: float = 1.0e-3,
+    cycles: int = 5,
+    floor: float = 1.0e-4,
+) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
+    """RK4 march of each sample until its oscillation has settled; ``(rms, settled, t)``.
+
+    The same RK4 step as :func:`integrate_hopf`. At each maximum of ``x`` (``x'`` turns
+    from positive to non-positive within a step, at the linearly interpolated fraction
+    ``th``) the maximum is the cubic Hermite interpolant of the step's end values and
+    slopes. A sample settles at the first maximum where its last ``cycles + 1`` maxima
+    differ by at most ``tol`` of the largest, or where the whole last cycle stayed below
+    ``floor`` (decayed); its rms is then over the last ``cycles`` cycles (maximum to
+    maximum, trapezoids) and it is no longer updated. A sample that does not settle by
+    ``t_cap`` gets the fixed-time rms of :func:`integrate_hopf` over the cap. Every
+    operation is elementwise over the batch, so a sample's result does not depend on it.
+    """
+    mu = np.asarray(mu, dtype=float)
+    n_steps = max(4, round(t_cap / dt))
+    n_keep = max(1, round(KEEP_FRACTION * n_steps))
+    subcritical = variant == "subcritical"
+
+    def rhs(x: NDArray, y: NDArray) -> tuple[NDArray, NDArray]:
+        rho = x * x + y * y
+        g = mu + rho - rho * rho if subcritical else mu - rho
+        return g * x - omega * y, omega * x + g * y
+
+    b = mu.shape[0]
+    x = np.full_like(mu, float(r0))
+    y = np.zeros_like(mu)
+    vx, _ = rhs(x, y)
+    sum_sq = np.zeros(b)  # fixed-time window, for the samples that reach the cap
+    cyc_int = np.zeros(b)
+    cyc_peak = np.zeros(b)
+    n_max = np.zeros(b, dtype=np.int64)
+    ring_amp = np.zeros((b, cycles + 1))
+    ring_t = np.zeros((b, cycles + 1))
+    ring_int = np.zeros((b, cycles + 1))
+    ring_peak = np.zeros((b, cycles + 1))
+    settled = np.zeros(b, dtype=bool)
+    settle_t = np.full(b, n_steps * dt)
+    rms = np.zeros(b)
+    rows = np.arange(b)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for step in range(n_steps):
+            run = ~settled
+            k1x, k1y = rhs(x, y)
+            k2x, k2y = rhs(x + 0.5 * dt * k1x, y + 0.5 * dt * k1y)
+            k3x, k3y = rhs(x + 0.5 * dt * k2x, y + 0.5 * dt * k2y)
+            k4x, k4y = rhs(x + dt * k3x, y + dt * k3y)
+            xn = np.where(run, x + dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x), x)
+            yn = np.where(run, y + dt / 6.0 * (k1y + 2.0 * k2y + 2.0 * k3y + k4y), y)
+            vn, _ = rhs(xn, yn)
+            if step >= n_steps - n_keep:
+                sum_sq += xn * xn
+            t = (step + 1) * dt
+            top = run & (vx > 0.0) & (vn <= 0.0)
+            th = np.where(top, vx / np.where(top, vx - vn, 1.0), 0.0)
+            th2, th3 = th * th, th * th * th
+            amp = (
+                (2 * th3 - 3 * th2 + 1) * x
+                + (th3 - 2 * th2 + th) * dt * vx
+                + (3 * th2 - 2 * th3) * xn
+                + (th3 - th2) * dt * vn
+            )
+            slot = n_max % (cycles + 1)
+            i = rows[top]
+            ring_amp[i, slot[i]] = amp[i]
+            ring_t[i, slot[i]] = (t - dt + th * dt)[i]
+            ring_int[i, slot[i]] = (cyc_int + 0.5 * (x * x + amp * amp) * th * dt)[i]
+            ring_peak[i, slot[i]] = np.maximum(cyc_peak, np.maximum(np.abs(x), np.abs(amp)))[i]
+            full = np.where(top, 0.0, cyc_int + 0.5 * (x * x + xn * xn) * dt)
+            cyc_int = np.where(top, 0.5 * (amp * amp + xn * xn) * (1.0 - th) * dt, full)
+            cyc_peak = np.where(
+                top, np.maximum(np.abs(amp), np.abs(xn)), np.maximum(cyc_peak, np.abs(xn))
+            )
+            n_max = n_max + top
+            x, y, vx = xn, yn, vn
+            check = i[n_max[i] > cycles]  # whole cycles to compare
+            if check.size:
+                amps = ring_amp[check]
+                hi, lo = amps.max(axis=1), amps.min(axis=1)
+                level = np.maximum(np.abs(hi), np.abs(lo))
+                decayed = ring_peak[check, slot[check]] < floor
+                done = (hi - lo <= tol * level) | decayed
+                if done.any():
+                    j = check[done]
+                    last = slot[j]
+                    first = (last + 1) % (cycles + 1)  # the oldest of the cycles + 1 maxima
+                    span = ring_t[j, last] - ring_t[j, first]
+                    total = np.zeros(j.size)  # in a fixed order, whatever the batch
+                    for c in range(cycles + 1):
+                        total += np.where(first == c, 0.0, ring_int[j, c])
+                    rms[j] = np.sqrt(total / span)
+                    settled[j] = True
+                    settle_t[j] = t
+            if settled.all():
+                break
+    rms = np.where(settled, rms, np.sqrt(sum_sq / n_keep))
+    return rms, settled, settle_t
 
 
 def limit_cycle_radius(
@@ -153,8 +261,21 @@ class HopfOscillator(Model):
         Oscillation frequency ``omega / (2 pi)`` (Hz).
     r0
         Initial amplitude ``x(0)`` (``y(0) = 0``); selects the branch in the hysteresis loop.
-    t_end, dt
-        Time span and RK4 step (s); ``t_end / dt`` is rounded to whole steps.
+    t_end
+        Time span (s), or ``"saturate"``: march each sample until its oscillation has
+        settled (``integrate_hopf_to_saturation``), at most ``max_sim_time`` s.
+    dt
+        RK4 step (s); ``t_end / dt`` is rounded to whole steps.
+    max_sim_time
+        Cap on the time span of ``t_end = "saturate"`` (s); a sample that has not settled
+        by then has the rms of a fixed run that long.
+    saturation_tol
+        Settled when the last ``saturation_cycles + 1`` maxima of ``x`` differ by at most
+        this fraction of the largest (the rms is then about ``tol / (2 mu cycles T)`` low).
+    saturation_cycles
+        Cycles compared, and the rms is over.
+    saturation_floor
+        Settled (decayed) when a whole cycle stays below this ``|x|``.
     max_steps
         Most RK4 steps one run may take (``t_end / dt``); more is refused when the model
         is built, so a mistyped ``t_end`` or ``dt`` cannot run for ever.
@@ -168,7 +289,11 @@ class HopfOscillator(Model):
         InputSpec("thickness", "m", 0.0016, 0.0, None, "plate thickness h"),
         InputSpec("youngs_modulus", "Pa", 3.3e9, 0.0, None, "elastic modulus E"),
     )
-    outputs = (OutputSpec("rms_tip", "1", "rms of x over the last 25% of the time history"),)
+    outputs = (
+        OutputSpec("rms_tip", "1", "rms of x over the last 25% of the time history"),
+        OutputSpec("settled", "1", "1 where the oscillation settled (t_end='saturate')"),
+        OutputSpec("settle_time", "s", "time it settled, else the cap (t_end='saturate')"),
+    )
 
     def __init__(
         self,
@@ -182,8 +307,25 @@ class HopfOscillator(Model):
         t_end: float = 20.0,
         dt: float = 0.005,
         max_steps: int = DEFAULT_MAX_STEPS,
+        max_sim_time: float = 200.0,
+        saturation_tol: float = 1e-3,
+        saturation_cycles: int = 5,
+        saturation_floor: float = 1e-4,
     ) -> None:
         f = "model.hopf."
+        saturate = isinstance(t_end, str)
+        if saturate:
+            as_choice(t_end, f + "t_end", ("saturate",))
+        self.max_sim_time = as_float(max_sim_time, f + "max_sim_time", low=0.0, low_open=True)
+        self.saturation_tol = as_float(
+            saturation_tol, f + "saturation_tol", low=0.0, high=1.0, low_open=True
+        )
+        self.saturation_cycles = as_int(
+            saturation_cycles, f + "saturation_cycles", low=1, high=1000
+        )
+        self.saturation_floor = as_float(
+            saturation_floor, f + "saturation_floor", low=0.0, low_open=True
+        )
         if variant not in VARIANTS:
             raise UQInputError(
                 "model.hopf.variant", f"unknown variant {variant!r}", "use " + " or ".join(VARIANTS)
@@ -195,15 +337,24 @@ class HopfOscillator(Model):
             "growth": growth,
             "frequency": frequency,
             "r0": r0,
-            "t_end": t_end,
+            "t_end": self.max_sim_time if saturate else t_end,
             "dt": dt,
         }
         for field, value in positives.items():
             as_float(value, f + field, low=0.0, low_open=True)
         self.max_steps = as_int(max_steps, f + "max_steps", low=1)
-        if dt > t_end / 4:
-            raise UQInputError("model.hopf.dt", f"{dt} is too large for t_end = {t_end}")
-        check_steps(t_end / dt, f + "t_end", self.max_steps, "one run (t_end / dt)")
+        span, name = (self.max_sim_time, "max_sim_time") if saturate else (t_end, "t_end")
+        if dt > span / 4:
+            raise UQInputError("model.hopf.dt", f"{dt} is too large for {name} = {span}")
+        check_steps(span / dt, f + name, self.max_steps, f"one run ({name} / dt)")
+        need = (self.saturation_cycles + 1) / float(frequency)
+        if saturate and self.max_sim_time < need:
+            raise UQInputError(
+                f + "max_sim_time",
+                f"{self.max_sim_time:g} s is shorter than {self.saturation_cycles + 1} "
+                f"oscillation periods ({need:.3g} s at {frequency:g} Hz)",
+                f"give max_sim_time >= {need:.3g} s (e.g. 200) or fewer saturation_cycles",
+            )
         self.variant = variant
         self.onset_velocity = float(onset_velocity)
         self.thickness_ref = float(thickness_ref)
@@ -211,7 +362,7 @@ class HopfOscillator(Model):
         self.growth = float(growth)
         self.frequency = float(frequency)
         self.r0 = float(r0)
-        self.t_end = float(t_end)
+        self.t_end: float | str = "saturate" if saturate else float(t_end)
         self.dt = float(dt)
 
     # -- the bifurcation parameter -------------------------------------------------------
@@ -244,11 +395,20 @@ class HopfOscillator(Model):
             raise UQInputError(
                 "model.hopf.variant", "no finite-time closed form for the subcritical variant"
             )
-        return finite_time_rms(self.mu(inputs), self.r0, self.t_end)
+        return finite_time_rms(self.mu(inputs), self.r0, self._fixed_t_end())
+
+    def _fixed_t_end(self) -> float:
+        if self.saturate:
+            raise UQInputError(
+                "model.hopf.t_end",
+                "no finite-time closed form when marching to saturation",
+                "use the long-time limit (analytic_rms, horizon='limit')",
+            )
+        return float(self.t_end)
 
     def _rms_of_mu(self, mu: float, horizon: str) -> float:
         if horizon == "finite":
-            return float(finite_time_rms(mu, self.r0, self.t_end))
+            return float(finite_time_rms(mu, self.r0, self._fixed_t_end()))
         return float(limit_cycle_radius(mu, self.variant, self.r0)) / np.sqrt(2.0)
 
     def onset_mu(self, level: float, horizon: str = "limit") -> float:
@@ -338,15 +498,27 @@ class HopfOscillator(Model):
 
     # -- evaluation ----------------------------------------------------------------------
     @property
+    def saturate(self) -> bool:
+        """Whether samples march to saturation (``t_end = "saturate"``)."""
+        return self.t_end == "saturate"
+
+    @property
     def n_steps(self) -> int:
-        return max(4, round(self.t_end / self.dt))
+        """RK4 steps of a fixed run (of the cap when marching to saturation)."""
+        span = self.max_sim_time if self.saturate else float(self.t_end)
+        return max(4, round(span / self.dt))
 
     def _evaluate(self, batch: dict[str, NDArray[np.float64]]) -> Mapping[str, NDArray]:
         with np.errstate(divide="ignore", invalid="ignore"):
             mu = self.growth * (batch["velocity"] / self._critical(batch) - 1.0)
-        rms = integrate_hopf(
-            mu, 2.0 * np.pi * self.frequency, self.r0, self.t_end, self.n_steps, self.variant
-        )
+        omega = 2.0 * np.pi * self.frequency
+        if self.saturate:
+            rms, settled, settle_time = integrate_hopf_to_saturation(
+                mu, omega, self.r0, self.max_sim_time, self.dt, self.variant,
+                self.saturation_tol, self.saturation_cycles, self.saturation_floor,
+            )  # fmt: skip
+            return {"rms_tip": rms, "settled": settled.astype(float), "settle_time": settle_time}
+        rms = integrate_hopf(mu, omega, self.r0, float(self.t_end), self.n_steps, self.variant)
         return {"rms_tip": rms}
 
     def diagnostics(self, inputs: Mapping[str, float] | None = None) -> dict:

@@ -159,3 +159,95 @@ def test_finite_horizon_exceedance_matches_the_full_monte_carlo_at_low_levels():
         m.onset_mu(0.1, horizon="forever")
     with pytest.raises(UQInputError, match=r"^model\.hopf\.variant: no finite-time"):
         uqcore.load_model("hopf", variant="subcritical").finite_time_rms({})
+
+
+# -- marching to saturation (t_end = "saturate") -----------------------------------------
+NEAR_ONSET = 26.0 * np.array([1.01, 1.02])  # mu = 0.1, 0.2: growth still slow at 20 s
+
+
+def test_saturation_recovers_the_exact_amplitude_near_onset_where_a_fixed_run_is_wrong():
+    v = {"velocity": NEAR_ONSET}
+    exact = uqcore.load_model("hopf").analytic_rms(v)
+    fixed = uqcore.load_model("hopf").evaluate(v)["rms_tip"]  # the default fixed 20 s
+    fixed_err = np.abs(fixed / exact - 1)
+    assert np.all(fixed_err > 0.03)  # 32% and 3.9% low: not yet saturated
+    out = uqcore.load_model("hopf", t_end="saturate").evaluate(v)
+    assert not out.failures
+    np.testing.assert_array_equal(out["settled"], [1.0, 1.0])
+    err = np.abs(out["rms_tip"] / exact - 1)
+    assert np.all(err < 0.01), err
+    assert np.all(err < fixed_err / 5)
+    # settled later the nearer the onset (the approach rate is 2 mu), well before the cap
+    assert 20.0 < out["settle_time"][1] < out["settle_time"][0] < 200.0
+
+
+def test_a_tighter_saturation_tolerance_is_closer_to_the_exact_amplitude():
+    v = {"velocity": NEAR_ONSET[:1]}
+    exact = uqcore.load_model("hopf").analytic_rms(v)[0]
+    err = [
+        abs(uqcore.load_model("hopf", t_end="saturate", saturation_tol=tol).evaluate(v)
+            ["rms_tip"][0] / exact - 1)
+        for tol in (1e-2, 1e-3, 1e-4)
+    ]  # fmt: skip
+    assert err[0] > err[1] > err[2]
+    assert err[2] < 1e-3
+
+
+def test_saturation_below_onset_decays_to_the_floor_and_the_cap_keeps_the_fixed_run():
+    m = uqcore.load_model("hopf", t_end="saturate", max_sim_time=20.0)
+    v = np.array([23.0, 26.0 * 1.002])  # decays; grows far too slowly to settle in 20 s
+    out = m.evaluate({"velocity": v})
+    np.testing.assert_array_equal(out["settled"], [1.0, 0.0])
+    assert out["rms_tip"][0] < 1e-3  # from 0.035 at the start; the last cycle below 1e-4
+    assert out["settle_time"][0] < 20.0 and out["settle_time"][1] == pytest.approx(20.0)
+    # a sample that reaches the cap has the outputs of a fixed run that long
+    fixed = uqcore.load_model("hopf", t_end=20.0).evaluate({"velocity": v[1:]})["rms_tip"]
+    assert out["rms_tip"][1] == fixed[0]
+
+
+def test_saturation_is_batch_invariant():
+    m = uqcore.load_model("hopf", t_end="saturate", max_sim_time=4.0, saturation_tol=1e-2)
+    rng = np.random.default_rng(15)
+    v = {"velocity": rng.uniform(20.0, 40.0, 64), "thickness": rng.normal(0.0016, 1e-4, 64)}
+    whole = m.evaluate(v)
+    assert 0 < whole["settled"].sum() < 64  # some settle, some decay or reach the cap
+    for size, starts in ((7, range(0, 64, 7)), (1, range(0, 64, 4))):  # alone: every 4th
+        parts = [m.evaluate({k: a[lo : lo + size] for k, a in v.items()}) for lo in starts]
+        rows = np.concatenate([np.arange(lo, min(lo + size, 64)) for lo in starts])
+        for name in ("rms_tip", "settled", "settle_time"):
+            got = np.concatenate([p[name] for p in parts])
+            np.testing.assert_array_equal(got, whole[name][rows], err_msg=f"{name}, {size}")
+
+
+def test_the_fixed_run_has_no_saturation_outputs():
+    out = uqcore.load_model("hopf").evaluate({"velocity": [27.0]})
+    assert "settled" not in out and "settle_time" not in out
+
+
+@pytest.mark.parametrize(
+    ("options", "field"),
+    [
+        ({"saturation_tol": 0.0}, "saturation_tol"),
+        ({"saturation_tol": -1e-3}, "saturation_tol"),
+        ({"max_sim_time": 0.0}, "max_sim_time"),
+        ({"max_sim_time": -5.0}, "max_sim_time"),
+        ({"max_sim_time": 0.1}, "max_sim_time"),  # below one period (0.2 s at 5 Hz)
+        ({"max_sim_time": 1.0}, "max_sim_time"),  # fewer than saturation_cycles + 1 periods
+        ({"saturation_cycles": 0}, "saturation_cycles"),
+        ({"saturation_floor": 0.0}, "saturation_floor"),
+        ({"max_sim_time": 1e9}, "max_sim_time"),  # past max_steps
+    ],
+)
+def test_bad_saturation_options_are_one_line_errors(options, field):
+    with pytest.raises(UQInputError) as err:
+        uqcore.load_model("hopf", t_end="saturate", **options)
+    assert err.value.field == f"model.hopf.{field}"
+    assert "\n" not in str(err.value)
+
+
+def test_t_end_is_seconds_or_saturate():
+    with pytest.raises(UQInputError, match="saturate") as err:
+        uqcore.load_model("hopf", t_end="saturated")
+    assert err.value.field == "model.hopf.t_end"
+    with pytest.raises(UQInputError, match="model.hopf.t_end"):
+        uqcore.load_model("hopf", t_end="saturate").finite_time_rms({"velocity": [27.0]})
