@@ -218,7 +218,7 @@ def march(
     threads: int = 1,
     kernel: str = "simd",
     saturate: bool = False,
-    saturation_tol: float = 1.0e-3,
+    saturation_tol: float = 1.0e-4,
     saturation_cycles: int = 5,
     saturation_floor: float = 1.0e-4,
 ) -> MarchResult:
@@ -391,7 +391,7 @@ def _march_chunk(
     omega_dt_max: float,
     kernel: str = "simd",
     saturate: bool = False,
-    saturation_tol: float = 1.0e-3,
+    saturation_tol: float = 1.0e-4,
     saturation_cycles: int = 5,
     saturation_floor: float = 1.0e-4,
 ) -> MarchResult:

@@ -190,7 +190,7 @@ class DeltaWingModel(Model):
         inplane: str = "modes",
         kernel: str = "simd",
         max_sim_time: float = 60.0,
-        saturation_tol: float = 1e-3,
+        saturation_tol: float = 1e-4,
         saturation_cycles: int = 5,
         saturation_floor: float = 1e-4,
     ) -> None:

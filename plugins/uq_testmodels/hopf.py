@@ -91,7 +91,7 @@ def integrate_hopf_to_saturation(
     t_cap: float,
     dt: float,
     variant: str = "supercritical",
-    tol: float = 1.0e-3,
+    tol: float = 1.0e-4,
     cycles: int = 5,
     floor: float = 1.0e-4,
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
@@ -308,7 +308,7 @@ class HopfOscillator(Model):
         dt: float = 0.005,
         max_steps: int = DEFAULT_MAX_STEPS,
         max_sim_time: float = 200.0,
-        saturation_tol: float = 1e-3,
+        saturation_tol: float = 1e-4,
         saturation_cycles: int = 5,
         saturation_floor: float = 1e-4,
     ) -> None:

@@ -35,7 +35,7 @@ def test_settled_rms_does_not_depend_on_the_initial_disturbance():
         assert np.all(out["settle_time"] > 2.0)  # past the paper's window
         assert np.all(out["settle_time"] < 60.0)
     np.testing.assert_allclose(sat[0]["rms_tip"], sat[1]["rms_tip"], rtol=1e-2)
-    assert np.max(np.abs(sat[0]["rms_tip"] / sat[1]["rms_tip"] - 1)) < 1e-3  # measured 1e-5
+    assert np.max(np.abs(sat[0]["rms_tip"] / sat[1]["rms_tip"] - 1)) < 1e-3  # measured below 1e-4
     # the smaller start takes longer to grow to the same limit cycle
     assert np.all(sat[1]["settle_time"] > sat[0]["settle_time"])
     assert np.all(sat[0]["rms_tip"] > 1.4 * fixed[0])  # 4.9 and 1.45 times the 2 s rms
