@@ -336,8 +336,7 @@ def _merge(parts: list[tuple[NDArray[np.intp], MarchResult]], b: int) -> MarchRe
         final_state=np.empty((b, first.final_state.shape[1])),
         substeps=np.empty(b, dtype=np.int64),
     )  # fmt: skip
-    names = ["rms_tip", "peak_tip", "lco_frequency_hz", "n_steps", "dt", "final_state"]
-    names.append("substeps")
+    names = ["rms_tip", "peak_tip", "lco_frequency_hz", "n_steps", "dt", "final_state", "substeps"]
     if first.settled is not None:
         out.settled = np.empty(b, dtype=bool)
         out.settle_time = np.empty(b)

@@ -251,3 +251,16 @@ def test_t_end_is_seconds_or_saturate():
     assert err.value.field == "model.hopf.t_end"
     with pytest.raises(UQInputError, match="model.hopf.t_end"):
         uqcore.load_model("hopf", t_end="saturate").finite_time_rms({"velocity": [27.0]})
+
+
+@pytest.mark.parametrize(
+    "option", ["saturation_tol=0", "max_sim_time=-1", "max_sim_time=0.5", "t_end=saturated"]
+)
+def test_bad_saturation_options_exit_2_with_one_line_from_the_cli(option, capsys):
+    from uqcore.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "hopf", "--option", "t_end=saturate", "--option", option])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: model.hopf.") and "\n" not in err
