@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 
+def plural(n: int, word: str) -> str:
+    """``1 point``, ``2 points``: a count and its noun for a message."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
 class UQError(Exception):
     """Base class of every error uqcore raises on purpose."""
 

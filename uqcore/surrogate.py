@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, RegressorMixin
 
-from uqcore.errors import UQInputError
+from uqcore.errors import UQInputError, plural
 
 
 class Surrogate(RegressorMixin, BaseEstimator):
@@ -53,9 +53,11 @@ class Surrogate(RegressorMixin, BaseEstimator):
         if X.shape[0] < needed:
             raise UQInputError(
                 "design",
-                f"{type(self).__name__} has {needed} coefficients but only {X.shape[0]} "
-                "training points were given",
-                f"use at least {needed} training points",
+                f"{type(self).__name__} has {plural(needed, 'coefficient')} but only "
+                f"{plural(X.shape[0], 'training point')} "
+                + ("was" if X.shape[0] == 1 else "were")
+                + " given",
+                f"use at least {plural(needed, 'training point')}",
             )
 
     # -- diagnostics -------------------------------------------------------------------

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from uqcore.errors import UnknownPluginError, UQInputError
+from uqcore.errors import UnknownPluginError, UQInputError, plural
 from uqcore.params import RandomParameter, parse_parameter
 from uqcore.study.naming import check_component
 from uqcore.study.stats import DEFAULT_QUANTILES
@@ -474,7 +474,7 @@ def _parse_adaptive_design(tbl: dict[str, Any], where: str) -> DesignConfig:
     if initial.size is not None and size < initial.size:
         raise UQInputError(
             f"{where}.size",
-            f"{size} is smaller than the initial design ({initial.size} points)",
+            f"{size} is smaller than the initial design ({plural(initial.size, 'point')})",
             f"set {where}.size >= {initial.size} (the total of runs, initial design included)",
         )
     batch = _int(tbl.get("batch", 1), f"{where}.batch")
@@ -744,8 +744,8 @@ def _check_surrogate_params(
         if isinstance(folds, int) and n_points is not None and folds > n_points:
             raise UQInputError(
                 f"{where}.cross_validation",
-                f"{folds} folds for a design of {n_points} points",
-                f'use at most {n_points} folds, or "loo"',
+                f"{folds} folds for a design of {plural(n_points, 'point')}",
+                f"use at most {plural(n_points, 'fold')}, or \"loo\"",
             )
 
 

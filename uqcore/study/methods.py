@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from uqcore.errors import plural
 from uqcore.study import stats
 from uqcore.study.evaluation import Evaluation
 from uqcore.study.plan import StudyPlan, SurrogatePlan
@@ -126,8 +127,8 @@ def run_surrogate(
         needed = sur.n_coefficients(x.shape[1])
         if ok.sum() < needed:
             notes.append(
-                f"{out}: only {int(ok.sum())} successful training points for {needed} "
-                "coefficients; not fitted"
+                f"{out}: only {plural(int(ok.sum()), 'successful training point')} for "
+                f"{plural(needed, 'coefficient')}; not fitted"
             )
             continue
         t0 = time.perf_counter()
