@@ -346,6 +346,7 @@ def run(
     store that --resume continues from.
     """
     from uqcore.executors import make_executor
+    from uqcore.store import STORE_NAME, EvaluationStore
     from uqcore.study.compose import compose_study
     from uqcore.study.plan import build_plan
     from uqcore.study.runner import run_plan
@@ -377,13 +378,18 @@ def run(
     )
     out_dir = out if out is not None else Path("results") / cfg.name
     plan = build_plan(cfg, out_dir, resume)  # the one validation pass, before any cluster
-    stored_before = _stored_evaluations(out_dir, cfg) if resume else 0
-    ex = make_executor(cfg.run.executor, cfg.run.workers, cfg.run.scheduler)
-    try:
-        source = study.read_text() if study is not None else None
-        results = run_plan(plan, quiet=quiet, executor=ex, source_text=source)
-    finally:
-        ex.close()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    # The store takes the run directory's lock: a second writer is refused here, before
+    # any executor (for Dask, a whole cluster) starts; closing it releases the lock.
+    with EvaluationStore(out_dir / STORE_NAME, plan.study.study_hash()) as store:
+        stored_before = len(store) if resume else 0
+        ex = make_executor(cfg.run.executor, cfg.run.workers, cfg.run.scheduler)
+        try:
+            source = study.read_text() if study is not None else None
+            results = run_plan(plan, quiet=quiet, executor=ex, source_text=source, store=store)
+        finally:
+            ex.close()
+        computed = len(store) - stored_before
     for case in results["cases"]:
         where = f"{case['label']}: " if case.get("label") else ""
         for w in case["warnings"]:
@@ -391,23 +397,11 @@ def run(
     for line in _summary(results):
         typer.echo(line)
     if resume:
-        computed = _stored_evaluations(out_dir, cfg) - stored_before
         typer.echo(
             f"resumed: {_plural(stored_before, 'model evaluation')} reused from the store, "
             f"{computed} computed now"
         )
     typer.echo(f"results in {out_dir}")
-
-
-def _stored_evaluations(out_dir: Path, cfg: Any) -> int:
-    """How many model evaluations the run's store holds (0 when it has none yet)."""
-    from uqcore.store import EvaluationStore
-    from uqcore.study.runner import STORE_NAME
-
-    if not (out_dir / STORE_NAME).is_file():
-        return 0
-    with EvaluationStore(out_dir / STORE_NAME, cfg.study_hash()) as store:
-        return len(store)
 
 
 # -- uq eval / describe --------------------------------------------------------------------

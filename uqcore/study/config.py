@@ -745,7 +745,7 @@ def _check_surrogate_params(
             raise UQInputError(
                 f"{where}.cross_validation",
                 f"{folds} folds for a design of {plural(n_points, 'point')}",
-                f"use at most {plural(n_points, 'fold')}, or \"loo\"",
+                f'use at most {plural(n_points, "fold")}, or "loo"',
             )
 
 

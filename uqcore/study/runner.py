@@ -114,14 +114,22 @@ def run_plan(
     executor: Executor | None = None,
     figures: bool | None = None,
     source_text: str | None = None,
+    store: EvaluationStore | None = None,
 ) -> dict[str, Any]:
-    """Run a plan built by :func:`~uqcore.study.plan.build_plan` (see :func:`run_study`)."""
+    """Run a plan built by :func:`~uqcore.study.plan.build_plan` (see :func:`run_study`).
+
+    ``store``: the run directory's store, opened (and so locked) by the caller before it
+    started ``executor``, and closed by the caller; by default the plan's own store is
+    opened here, before any executor starts.
+    """
     t_start = time.perf_counter()
     study, out = plan.study, plan.out_dir
     if out is None:
         raise ValueError("this plan was built without an output directory; pass out_dir")
-    out.mkdir(parents=True, exist_ok=True)
-    store = EvaluationStore(out / STORE_NAME, study.study_hash())
+    own_store = store is None
+    if store is None:
+        out.mkdir(parents=True, exist_ok=True)
+        store = EvaluationStore(out / STORE_NAME, study.study_hash())
     (out / "study.toml").write_text(study.to_toml())
     if source_text is not None:
         (out / "study.source.toml").write_text(source_text)
@@ -152,7 +160,8 @@ def run_plan(
                 cases.append(result)
                 case_timings.append(timing)
     finally:
-        store.close()
+        if own_store:
+            store.close()
         if own_executor:
             executor.close()
     results: Results = {
