@@ -220,7 +220,7 @@ def _summary(results: dict[str, Any]) -> list[str]:
                     for k, v in st["exceedance"].items()
                 )
                 fail = (
-                    f" P(fail)={_fmt(st['failure_probability'], '.4f')}"
+                    f" P(fail)={_fmt(st.get('failure_probability'), '.4f')}"
                     if st.get("n_failed")
                     else ""
                 )

@@ -530,7 +530,13 @@ def render_figures(results: Mapping[str, Any], out_dir: str | Path) -> list[Path
     Every file name is checked (:func:`figure_name`) before anything is drawn, so a
     crafted ``results.json`` fails in one line instead of writing outside ``out_dir``.
     """
-    out = Path(out_dir)
+    # Text from results.json is drawn as it is: no mathtext, no LaTeX (which would run a
+    # program), whatever the user's matplotlibrc says.
+    with matplotlib.rc_context({"text.usetex": False, "text.parse_math": False}):
+        return _render_figures(results, Path(out_dir))
+
+
+def _render_figures(results: Mapping[str, Any], out: Path) -> list[Path]:
     outputs = results.get("outputs") or []
     units = model_units(results)
     order = method_order(results)

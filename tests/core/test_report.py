@@ -148,7 +148,8 @@ def test_a_crafted_results_file_cannot_write_or_read_outside_the_run(
     (run / "results.json").write_text(json.dumps(results))
     (tmp_path / "samples.csv").write_text("x\n1\n")
     rc, _, err = uq(capsys, "report", run)
-    assert rc == 2 and err.startswith("error: file name") and err.count("\n") == 1, err
+    assert rc == 2 and err.startswith("error: ") and err.count("\n") == 1, err
+    assert "file name" in err or f"{run / 'results.json'}: " in err, err  # refused on reading
     assert sorted(p.name for p in tmp_path.rglob("*")) == [
         "deep",
         "results.json",

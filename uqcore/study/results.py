@@ -194,6 +194,315 @@ class Timings(TypedDict, total=False):
     wall: float
 
 
+# -- checking what a reader needs ----------------------------------------------------------
+#: The largest results.json or timings.json read (a paper study's is a few MiB).
+MAX_FILE_BYTES = 256 * 2**20
+#: The deepest nesting read: the schema is a few levels deep; the study table a few more.
+MAX_DEPTH = 64
+#: The largest magnitude of a number a figure is drawn from (matplotlib cannot draw an
+#: axis spanning -1e308..1e308).
+MAX_MAGNITUDE = 1e100
+
+_FIX = "give the results.json a `uq run` wrote, or rerun the study"
+
+# A schema is a type name ("num", "num?", "int", "str", "str?", "name", "any", "pair"),
+# ("list", schema), ("map", schema) (keys: any string), ("names", schema) (keys: file-name
+# components), ("levels", schema) (keys: numbers) or a dict of fields (a leading "!" marks
+# a required one; other keys are allowed and not read).
+_FAILURES: dict[str, Any] = {
+    "n_failed": "int",
+    "failure_reasons": ("map", "int"),
+    "failure_times": ("map", ("list", "num?")),
+    "failed_samples": ("map", "str"),
+}
+_TRAINING: dict[str, Any] = {
+    **_FAILURES,
+    "n": "int",
+    "n_unique": "int",
+    "inputs": ("names", ("list", "num?")),
+    "outputs": ("names", ("list", "num?")),
+    "round": ("list", "int"),
+}
+_STATS: dict[str, Any] = {
+    "n": "int",
+    "!mean": "num?",
+    "!std": "num?",
+    "min": "num?",
+    "max": "num?",
+    "quantiles": ("map", "num?"),
+    "n_failed": "int",
+    "failure_probability": "num?",
+    "failure_ci": "pair",
+    "!exceedance": ("levels", "num?"),
+    "exceedance_count": ("levels", "int"),
+    "exceedance_ci": ("levels", "pair"),
+    "exceedance_ci_method": "str",
+    "histogram": {"!edges": ("list", "num"), "!density": ("list", "num?")},
+    "n_excluded": "int",
+    "ks_distance": "num?",
+    "ks_points": "int",
+    "surrogate_ci": {
+        "method": "str",
+        "confidence": "num?",
+        "mean": "pair",
+        "std": "pair",
+        "exceedance": ("levels", "pair"),
+    },
+}
+_METHOD: dict[str, Any] = {
+    **_FAILURES,
+    "kind": "str",
+    "surrogate": "str",
+    "!n_model_evaluations": "int",
+    "n_training_points": "int",
+    "warnings": ("list", "str"),
+    "curves": ("names", ("names", {"!x": ("list", "num"), "!y": ("list", "num?")})),
+    "training": _TRAINING,
+    "training_file": "str?",
+    "stats": ("names", _STATS),
+    "cost_ratio": {"!model_runs": "num?"},
+    "seconds": "num?",
+}
+_CASE: dict[str, Any] = {
+    "!index": "int",
+    "label": "str",
+    "!swept": ("names", "num"),
+    "outputs": ("list", "name"),
+    "notes": ("list", "str"),
+    "warnings": ("list", "str"),
+    "deterministic": {"inputs": ("map", "num?"), "outputs": ("map", "num?"), "failure": "str?"},
+    "training": _TRAINING,
+    "!methods": ("names", _METHOD),
+    "samples_file": "str?",
+    "training_file": "str?",
+}
+_RESULTS: dict[str, Any] = {
+    "uqcore_version": "str",
+    "study": {
+        "model": {"name": "str", "options": ("map", "any")},
+        "study": {"name": "str", "description": "str"},
+        "fixed": ("map", "any"),
+        "design": ("map", "any"),
+        "surrogate": ("list", ("map", "any")),
+        "monte_carlo": ("map", "any"),
+    },
+    "study_hash": "str",
+    "model": {"name": "str", "cache_key": "str"},
+    "random": ("list", {"!name": "str", "distribution": "str"}),
+    "units": ("map", "str"),
+    "!outputs": ("list", "name"),
+    "exceedance_ci_method": "str",
+    "failure_rule": "str",
+    "!cases": ("list", _CASE),
+    "timings_file": "str",
+    "run": ("map", "any"),
+}
+_TIMINGS: dict[str, Any] = {
+    "run": ("map", "any"),
+    "prefetch": ("map", "num?"),
+    "cases": (
+        "list",
+        {
+            "index": "int",
+            "label": "str",
+            "training": ("map", "num?"),
+            "methods": (
+                "map",
+                {"seconds": "num?", "timings": ("map", "num?"), "cost_ratio": ("map", "num?")},
+            ),
+        },
+    ),
+    "wall": "num?",
+}
+_TYPE_NAMES = {
+    "num": "a number",
+    "num?": "a number or null",
+    "int": "a whole number >= 0",
+    "str": "a string",
+    "str?": "a string or null",
+    "name": "a name of letters, digits and . _ = + -",
+    "pair": "a list [lower, upper] of numbers or nulls",
+}
+
+
+class _Misfit(Exception):
+    """Where (a dotted path) a value does not have the shape its reader needs, and why."""
+
+    def __init__(self, where: str, problem: str) -> None:
+        super().__init__(f"{where}: {problem}")
+        self.where, self.problem = where, problem
+
+
+def _number(value: Any, nullable: bool) -> bool:
+    if value is None:
+        return nullable
+    return (
+        isinstance(value, (int, float))
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+        and abs(value) <= MAX_MAGNITUDE
+    )
+
+
+def _scalar_ok(value: Any, kind: str) -> bool:
+    if kind in ("num", "num?"):
+        return _number(value, kind == "num?")
+    if kind == "int":
+        return (
+            isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= MAX_MAGNITUDE
+        )
+    if kind in ("str", "str?"):
+        return isinstance(value, str) or (kind == "str?" and value is None)
+    if kind == "name":
+        from uqcore.study.naming import is_component
+
+        return is_component(value)
+    if kind == "pair":
+        return isinstance(value, list) and len(value) == 2 and all(_number(v, True) for v in value)
+    return True  # "any": its depth is checked by _depth
+
+
+def _conform(value: Any, schema: Any, where: str) -> None:
+    """Raise :class:`_Misfit` where ``value`` does not have the shape ``schema`` describes."""
+    if isinstance(schema, str):
+        if not _scalar_ok(value, schema):
+            raise _Misfit(where, f"{_shown(value)} is not {_TYPE_NAMES[schema]}")
+        return
+    if isinstance(schema, dict):
+        if not isinstance(value, dict):
+            raise _Misfit(where, f"{_shown(value)} is not a table (JSON object)")
+        for key, sub in schema.items():
+            name = key.lstrip("!")
+            if name in value:
+                _conform(value[name], sub, f"{where}.{name}")
+            elif key.startswith("!"):
+                raise _Misfit(f"{where}.{name}", "missing")
+        return
+    kind, sub = schema
+    if kind == "list":
+        if not isinstance(value, list):
+            raise _Misfit(where, f"{_shown(value)} is not a list")
+        for i, item in enumerate(value):
+            _conform(item, sub, f"{where}[{i}]")
+        return
+    if not isinstance(value, dict):
+        raise _Misfit(where, f"{_shown(value)} is not a table (JSON object)")
+    for key, item in value.items():
+        if kind == "names":
+            _conform(key, "name", f"{where} key {key[:60]!r}")
+        elif kind == "levels":
+            try:
+                level = float(key)
+            except ValueError:
+                level = math.nan
+            if not _number(level, False):
+                raise _Misfit(f"{where} key {key[:60]!r}", "is not a level (a number)")
+        _conform(item, sub, f"{where}.{key}")
+
+
+def _shown(value: Any) -> str:
+    text = repr(value) if not isinstance(value, (dict, list)) else type(value).__name__
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _depth(data: Any) -> int:
+    """How deeply ``data`` is nested (iteratively: no recursion limit to hit)."""
+    deepest, stack = 0, [(data, 1)]
+    while stack:
+        value, level = stack.pop()
+        if isinstance(value, (dict, list)):
+            deepest = max(deepest, level)
+            if deepest > MAX_DEPTH:
+                return deepest
+            items = value.values() if isinstance(value, dict) else value
+            stack.extend((v, level + 1) for v in items)
+    return deepest
+
+
+def _consistent(data: dict[str, Any]) -> None:
+    """The relations between fields that the figures rely on: equal lengths, one swept set."""
+    cases = data["cases"]
+    if not cases:
+        raise _Misfit("cases", "empty (a run has at least one case)")
+    swept = list(cases[0]["swept"])
+    for i, case in enumerate(cases):
+        if list(case["swept"]) != swept:
+            raise _Misfit(f"cases[{i}].swept", f"sweeps {list(case['swept'])}, cases[0] {swept}")
+        designs = [(f"cases[{i}].training", case.get("training") or {})]
+        for name, entry in case["methods"].items():
+            where = f"cases[{i}].methods.{name}"
+            designs.append((f"{where}.training", entry.get("training") or {}))
+            for out, st in (entry.get("stats") or {}).items():
+                h = st.get("histogram")
+                if h is not None and len(h["density"]) != max(len(h["edges"]) - 1, 0):
+                    raise _Misfit(
+                        f"{where}.stats.{out}.histogram",
+                        f"{len(h['edges'])} edges but {len(h['density'])} densities",
+                    )
+            for out, by_input in (entry.get("curves") or {}).items():
+                for name_in, curve in by_input.items():
+                    if len(curve["x"]) != len(curve["y"]):
+                        raise _Misfit(f"{where}.curves.{out}.{name_in}", "x and y differ in length")
+        for where, tr in designs:
+            lengths = {len(v) for part in ("inputs", "outputs") for v in tr.get(part, {}).values()}
+            if len(lengths) > 1:
+                raise _Misfit(where, f"its inputs and outputs differ in length {sorted(lengths)}")
+
+
+def _load_json(path: Path) -> Any:
+    """The JSON value of ``path``: strict JSON only, UTF-8, of bounded size and depth."""
+
+    def no_constant(token: str) -> None:
+        raise ValueError(f"{token} is not JSON (write null)")
+
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise UQInputError(str(path), f"larger than {MAX_FILE_BYTES // 2**20} MiB", _FIX) from None
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise UQInputError(str(path), f"not UTF-8 text (byte {exc.start})", _FIX) from None
+    try:
+        data = json.loads(text, parse_constant=no_constant)
+    except RecursionError:
+        raise UQInputError(str(path), "nested too deeply", _FIX) from None
+    except ValueError as exc:  # JSONDecodeError, NaN tokens, integers of > 4300 digits
+        problem = str(exc).splitlines()[0][:200]
+        raise UQInputError(str(path), f"not valid JSON ({problem})", _FIX) from None
+    if _depth(data) > MAX_DEPTH:
+        raise UQInputError(str(path), f"nested deeper than {MAX_DEPTH} levels", _FIX)
+    return data
+
+
+def check_results(data: Any, path: str | Path = RESULTS_NAME) -> dict[str, Any]:
+    """Return ``data`` if it has the shape the summary, the figures and the report read;
+    else raise a one-line :class:`UQInputError` naming ``path`` and the field at fault."""
+    try:
+        if not isinstance(data, dict):
+            raise _Misfit("results", f"{_shown(data)} is not a table (JSON object)")
+        _conform(data, _RESULTS, "results")
+        _consistent(data)
+    except _Misfit as bad:
+        where = bad.where.removeprefix("results").lstrip(".") or "the file"
+        raise UQInputError(f"{path}: {where}", bad.problem, _FIX) from None
+    return data
+
+
+def check_timings(data: Any, path: str | Path = TIMINGS_NAME) -> dict[str, Any]:
+    """Return ``data`` if it has the shape of ``timings.json``; else a one-line error."""
+    try:
+        if not isinstance(data, dict):
+            raise _Misfit("timings", f"{_shown(data)} is not a table (JSON object)")
+        _conform(data, _TIMINGS, "timings")
+    except _Misfit as bad:
+        where = bad.where.removeprefix("timings").lstrip(".") or "the file"
+        raise UQInputError(
+            f"{path}: {where}", bad.problem, "delete it (timings only) or rerun the study"
+        ) from None
+    return data
+
+
 def to_jsonable(value: Any) -> Any:
     """Plain JSON types: numpy scalars and arrays to Python, NaN and infinity to None."""
     if isinstance(value, dict):
@@ -233,15 +542,15 @@ def write_results(
 
 def read_timings(path: str | Path) -> dict[str, Any] | None:
     """Read ``timings.json`` beside ``results.json`` (a run directory or either file);
-    None when there is none (a run written before timings had their own file)."""
+    None when there is none (a run written before timings had their own file). A file of
+    the wrong shape is a one-line :class:`UQInputError` naming it and the field."""
     path = Path(path)
     if not path.is_dir():
         path = path.parent
-    try:
-        data = json.loads((path / TIMINGS_NAME).read_text())
-    except (FileNotFoundError, json.JSONDecodeError):
+    path = path / TIMINGS_NAME
+    if not path.is_file():
         return None
-    return data if isinstance(data, dict) else None
+    return check_timings(_load_json(path), path)
 
 
 def method_timings(results: Mapping[str, Any], case_index: int, method: str) -> MethodTimings:
@@ -255,20 +564,23 @@ def method_timings(results: Mapping[str, Any], case_index: int, method: str) -> 
 
 def read_results(path: str | Path) -> dict[str, Any]:
     """Read ``results.json`` (a directory holding it, or the file itself); the content of
-    ``timings.json`` beside it, if any, is added under ``"timings"``."""
+    ``timings.json`` beside it, if any, is added under ``"timings"``.
+
+    Both files are checked for the shape that the summary, the figures and the report
+    read (:func:`check_results`): a crafted or damaged file is one
+    :class:`UQInputError` naming the file and the field, never a traceback half-way
+    through drawing.
+    """
     path = Path(path)
     if path.is_dir():
         path = path / RESULTS_NAME
     try:
-        data = json.loads(path.read_text())
+        data = _load_json(path)
     except FileNotFoundError:
         raise UQInputError(
             "DIR", f"no {RESULTS_NAME} in {path.parent}", "give the --out directory of `uq run`"
         ) from None
-    except json.JSONDecodeError as exc:
-        raise UQInputError("DIR", f"{path} is not valid JSON ({exc})", "rerun the study") from None
-    if not isinstance(data, dict) or "cases" not in data:
-        raise UQInputError("DIR", f"{path} has no 'cases'", "give the output of `uq run`")
+    check_results(data, path)
     timings = read_timings(path)
     if timings is not None:
         data["timings"] = timings
@@ -295,13 +607,35 @@ def write_csv(path: str | Path, columns: Mapping[str, ArrayLike]) -> Path:
 
 
 def read_csv(path: str | Path) -> dict[str, NDArray[np.float64]]:
-    """Read a CSV written by :func:`write_csv` (empty cells become NaN)."""
-    with Path(path).open(newline="") as fh:
-        rows = list(csv.reader(fh))
+    """Read a CSV written by :func:`write_csv` (empty cells become NaN); anything else (not
+    UTF-8, ragged rows, a cell that is not a finite number) is a one-line
+    :class:`UQInputError` naming the file and the row."""
+    path = Path(path)
+    fix = "give the CSV file a `uq run` wrote, or rerun the study"
+    if path.stat().st_size > MAX_FILE_BYTES:
+        raise UQInputError(str(path), f"larger than {MAX_FILE_BYTES // 2**20} MiB", fix)
+    try:
+        with path.open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise UQInputError(str(path), f"not a CSV file of numbers ({exc})", fix) from None
     if not rows:
         return {}
     names, body = rows[0], rows[1:]
-    out = {}
-    for j, name in enumerate(names):
-        out[name] = np.array([float(r[j]) if r[j] != "" else np.nan for r in body], dtype=float)
-    return out
+    table = np.full((len(body), len(names)), np.nan)
+    for i, row in enumerate(body, start=2):
+        if len(row) != len(names):
+            raise UQInputError(
+                f"{path}: row {i}", f"{len(row)} cells under {len(names)} column names", fix
+            )
+        for j, cell in enumerate(row):
+            if cell == "":
+                continue
+            try:
+                value = float(cell)
+            except ValueError:
+                value = math.nan
+            if not math.isfinite(value):
+                raise UQInputError(f"{path}: row {i}", f"{cell[:40]!r} is not a number", fix)
+            table[i - 2, j] = value
+    return {name: table[:, j].copy() for j, name in enumerate(names)}
