@@ -346,7 +346,7 @@ def run(
     store that --resume continues from.
     """
     from uqcore.executors import make_executor
-    from uqcore.store import STORE_NAME, EvaluationStore
+    from uqcore.store import STORE_NAME, EvaluationStore, model_version
     from uqcore.study.compose import compose_study
     from uqcore.study.plan import build_plan
     from uqcore.study.runner import run_plan
@@ -383,6 +383,15 @@ def run(
     # any executor (for Dask, a whole cluster) starts; closing it releases the lock.
     with EvaluationStore(out_dir / STORE_NAME, plan.study.study_hash()) as store:
         stored_before = len(store) if resume else 0
+        stale = store.stale_versions(plan.spec.name) if stored_before else []
+        if stale:  # the version is part of every key: nothing stored can be reused
+            now = model_version(plan.spec.name) or "a package without a version"
+            typer.echo(
+                f"note: {_plural(stored_before, 'stored model evaluation')} of "
+                f"{', '.join(stale)}, this is {now}: none can be reused, every evaluation is "
+                "computed anew",
+                err=True,
+            )
         ex = make_executor(cfg.run.executor, cfg.run.workers, cfg.run.scheduler)
         try:
             source = study.read_text() if study is not None else None
@@ -397,8 +406,9 @@ def run(
     for line in _summary(results):
         typer.echo(line)
     if resume:
+        reused = 0 if stale else stored_before
         typer.echo(
-            f"resumed: {_plural(stored_before, 'model evaluation')} reused from the store, "
+            f"resumed: {_plural(reused, 'model evaluation')} reused from the store, "
             f"{computed} computed now"
         )
     typer.echo(f"results in {out_dir}")

@@ -43,6 +43,7 @@ from uqcore.errors import UQInputError
 STORE_NAME = "evaluations.sqlite"
 LOCK_NAME = "uq.lock"
 SCHEMA_VERSION = "2"
+_VERSIONS_KEY = "model_versions:"  # meta key prefix: + model name -> JSON list of versions
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -224,6 +225,7 @@ class EvaluationStore:
         self.study_hash = study_hash
         self._conn: sqlite3.Connection | None = None
         self._lock: RunLock | None = None
+        self._versions: set[tuple[str, str]] = set()  # (model, version) recorded in meta
         _writable(self.path)
         if lock:
             try:
@@ -384,14 +386,19 @@ class EvaluationStore:
         outputs: Mapping[str, NDArray[np.float64]],
         failures: Mapping[int, str],
         seconds: float,
+        version: str | None = None,
     ) -> None:
         """Write one evaluated batch in a single committed transaction.
 
         ``seconds`` is the batch's compute time, shared equally among its samples. A store
         file deleted or replaced since it was opened is a :class:`StoreError`, not a write
-        into an unlinked file.
+        into an unlinked file. ``version``, the model package's version that the keys were
+        made with (default :func:`model_version`), is recorded in the meta table
+        (:meth:`versions`).
         """
         assert self._conn is not None
+        if version is None:
+            version = model_version(model_name)
         n = len(keys)
         per = float(seconds) / max(n, 1)
         now = time.time()
@@ -425,10 +432,42 @@ class EvaluationStore:
                 self._conn.executemany(
                     "INSERT OR IGNORE INTO evaluations VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)", rows
                 )
+                if (model_name, version) not in self._versions:
+                    recorded = self.versions(model_name)
+                    if version not in recorded:
+                        self._conn.execute(
+                            "INSERT OR REPLACE INTO meta VALUES (?, ?)",
+                            (_VERSIONS_KEY + model_name, json.dumps([*recorded, version])),
+                        )
         except sqlite3.OperationalError as exc:
             self._unusable(exc)
         except sqlite3.DatabaseError as exc:
             self._damaged(exc)
+        self._versions.add((model_name, version))  # committed
+
+    def versions(self, model_name: str) -> list[str]:
+        """The versions of ``model_name``'s package (:func:`model_version`) whose
+        evaluations this store holds, oldest first; empty for a store that predates
+        recording them."""
+        assert self._conn is not None
+        row = self._conn.execute(
+            "SELECT value FROM meta WHERE key = ?", (_VERSIONS_KEY + model_name,)
+        ).fetchone()
+        try:
+            recorded = json.loads(row[0]) if row else []
+        except (TypeError, ValueError):
+            return []
+        return [v for v in recorded if isinstance(v, str)] if isinstance(recorded, list) else []
+
+    def stale_versions(self, model_name: str, version: str | None = None) -> list[str]:
+        """The recorded versions of ``model_name``'s package when none of them is
+        ``version`` (default: the installed one): then no stored evaluation of that model
+        can be reused (the version is part of every key) and a resume computes them all
+        anew. Empty when some can be reused, or when the store cannot tell."""
+        if version is None:
+            version = model_version(model_name)
+        recorded = self.versions(model_name)
+        return [] if version in recorded else recorded
 
 
 def _verified(
