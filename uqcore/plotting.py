@@ -413,6 +413,35 @@ def _exceedance(case: Mapping[str, Any], method: str, output: str, level: str):
     return tuple(np.nan if v is None else float(v) for v in (val, ci[0], ci[1]))
 
 
+def _bars_note(results: Mapping[str, Any], output: str) -> list[str]:
+    """What the error bars of the exceedance figure are: each surrogate's own interval
+    (``surrogate_ci``) where it has one, else its sample's; the full model's sample's."""
+    ci = str(results.get("exceedance_ci_method") or "")
+    ci = (ci[:1].upper() + ci[1:]) if ci else "binomial"
+    own: set[float] = set()
+    sampled = False
+    for case in results["cases"]:
+        for method, entry in case["methods"].items():
+            st = (entry.get("stats") or {}).get(output) or {}
+            if method == "full" or not st:
+                continue
+            sci = st.get("surrogate_ci") or {}
+            if sci.get("exceedance"):
+                own.add(float(sci.get("confidence") or 0.0))
+            else:
+                sampled = True
+    lines = []
+    if own:
+        conf = "/".join(f"{c:.0%}" for c in sorted(own) if c) or "own"
+        lines.append(f"bars: each surrogate's own {conf} error interval (fit and Monte Carlo)")
+    if sampled:
+        lines.append(
+            f"{'other ' if own else ''}surrogates: {ci} interval of their Monte Carlo sample"
+        )
+    lines.append(f"full model: {ci} confidence interval of its Monte Carlo sample")
+    return lines
+
+
 def plot_exceedance(
     results: Mapping[str, Any],
     output: str,
@@ -493,16 +522,9 @@ def plot_exceedance(
         ax.set_ylim(-0.03, 1.03)
         ax.grid(alpha=0.3)
     _outside_legend(fig, axes[0][0])
-    ci = results.get("exceedance_ci_method", "")
     what = f"P({output} > level)"
     where = _at(cases[0], units, sep=", ") if single else ""
-    fig.suptitle(
-        _title(
-            f"exceedance probability {what}{where}",
-            "bars: surrogates, their own error interval; full model, "
-            + (f"{ci} confidence interval" if ci else "Monte Carlo interval"),
-        )
-    )
+    fig.suptitle(_title(f"exceedance probability {what}{where}", *_bars_note(results, output)))
     fig.savefig(path, dpi=_DPI)
     plt.close(fig)
     return path

@@ -208,3 +208,20 @@ def test_report_script_names_a_missing_run_and_writes_nowhere(tmp_path):
         f"examples/attar_dowell_1d.toml --out {run}` first)\n"
     )
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_exceedance_title_says_what_the_bars_are(swept_run, drawn, tmp_path):
+    from uqcore.plotting import plot_exceedance
+
+    results = read_results(swept_run)
+    plot_exceedance(results, "y", tmp_path / "own.png", {})
+    title = drawn["own.png"].get_suptitle()
+    assert "bars: each surrogate's own 95% error interval" in title, title
+    assert "full model: Wilson 95% confidence interval of its Monte Carlo sample" in title
+    for case in results["cases"]:  # surrogates without an interval of their own
+        for entry in case["methods"].values():
+            entry["stats"]["y"].pop("surrogate_ci", None)
+    plot_exceedance(results, "y", tmp_path / "sampled.png", {})
+    title = drawn["sampled.png"].get_suptitle()
+    assert "own" not in title, title
+    assert "surrogates: Wilson 95% interval of their Monte Carlo sample" in title
