@@ -264,10 +264,11 @@ def table(studies: dict[str, dict], levels: list[str]) -> str:
         rsm_s = sum(_seconds(results, c, RSM) for c in results["cases"])
         full_n = sum(c["methods"]["full"]["n_model_evaluations"] for c in results["cases"])
         rsm_n = sum(c["methods"][RSM]["n_model_evaluations"] for c in results["cases"])
+        n_mc = (results["study"].get("monte_carlo") or {}).get("size", "?")
         lines += [
             "",
-            f"Cost, all five speeds: full MCS {full_n} runs, {full_s:.1f} s; two-region RSM {rsm_n} runs, "
-            f"{rsm_s:.2f} s (training runs + fit + 5000 predictions); ratio **{full_s / rsm_s:.0f}** in time, "
+            f"Cost, all {len(results['cases'])} speeds: full MCS {full_n} runs, {full_s:.1f} s; two-region RSM {rsm_n} runs, "
+            f"{rsm_s:.2f} s (training runs + fit + {n_mc} predictions per speed); ratio **{full_s / rsm_s:.0f}** in time, "
             f"{full_n / rsm_n:.0f} in full-model runs.",
             "",
         ]
