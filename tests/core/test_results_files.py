@@ -303,6 +303,7 @@ CORPUS: dict[str, tuple[Any, str, str, str]] = {
         "timings",
         "seconds",
     ),
+    "timings-inside-results": (_set("timings", {"cases": 5}), REFUSED, "results", "timings.cases"),
     "timings-nan": (("timings.json", '{"wall": NaN}'), REFUSED, "timings", "NaN"),
     "samples-non-utf8": (("samples", b"x,full:y\n\xff,1\n"), REFUSED, "csv", "CSV"),
     "samples-ragged": (("samples", "x,full:y\n1\n"), REFUSED, "csv", "row 2"),

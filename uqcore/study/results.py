@@ -276,6 +276,23 @@ _CASE: dict[str, Any] = {
     "samples_file": "str?",
     "training_file": "str?",
 }
+_TIMINGS: dict[str, Any] = {
+    "run": ("map", "any"),
+    "prefetch": ("map", "num?"),
+    "cases": (
+        "list",
+        {
+            "index": "int",
+            "label": "str",
+            "training": ("map", "num?"),
+            "methods": (
+                "map",
+                {"seconds": "num?", "timings": ("map", "num?"), "cost_ratio": ("map", "num?")},
+            ),
+        },
+    ),
+    "wall": "num?",
+}
 _RESULTS: dict[str, Any] = {
     "uqcore_version": "str",
     "study": {
@@ -296,23 +313,7 @@ _RESULTS: dict[str, Any] = {
     "!cases": ("list", _CASE),
     "timings_file": "str",
     "run": ("map", "any"),
-}
-_TIMINGS: dict[str, Any] = {
-    "run": ("map", "any"),
-    "prefetch": ("map", "num?"),
-    "cases": (
-        "list",
-        {
-            "index": "int",
-            "label": "str",
-            "training": ("map", "num?"),
-            "methods": (
-                "map",
-                {"seconds": "num?", "timings": ("map", "num?"), "cost_ratio": ("map", "num?")},
-            ),
-        },
-    ),
-    "wall": "num?",
+    "timings": _TIMINGS,  # not in files uqcore writes; replaced by timings.json's content
 }
 _TYPE_NAMES = {
     "num": "a number",
