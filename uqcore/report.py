@@ -191,7 +191,8 @@ def _reproduction_section(results: Mapping[str, Any], out_dir: Path) -> list[str
     study_toml = path_under(out_dir, "study.toml")
     if study_toml.is_file():
         out.append("<p>The study as run (<code>study.toml</code>):</p>")
-        out.append(f"<pre>{_e(study_toml.read_text())}</pre>")
+        text = study_toml.read_bytes().decode("utf-8", errors="replace")  # shown, not parsed
+        out.append(f"<pre>{_e(text)}</pre>")
     return out
 
 

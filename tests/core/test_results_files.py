@@ -305,6 +305,7 @@ CORPUS: dict[str, tuple[Any, str, str, str]] = {
     ),
     "timings-inside-results": (_set("timings", {"cases": 5}), REFUSED, "results", "timings.cases"),
     "timings-nan": (("timings.json", '{"wall": NaN}'), REFUSED, "timings", "NaN"),
+    "study-toml-non-utf8": (("study.toml", b"[study]\nname = '\xff'\n"), VALID, "", ""),
     "samples-non-utf8": (("samples", b"x,full:y\n\xff,1\n"), REFUSED, "csv", "CSV"),
     "samples-ragged": (("samples", "x,full:y\n1\n"), REFUSED, "csv", "row 2"),
     "samples-text": (("samples", "x,full:y\nabc,1\n"), REFUSED, "csv", "row 2"),
