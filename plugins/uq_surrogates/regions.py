@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from uq_surrogates._validation import check_predict_data
 from uq_surrogates.quadratic import monomial_powers, polynomial_features, weighted_lstsq
-from uqcore.errors import UQInputError
+from uqcore.errors import UQInputError, plural
 from uqcore.surrogate import Surrogate
 from uqcore.surrogate_error import jackknife_variance
 
@@ -231,7 +231,7 @@ class TwoRegionSurrogate(Surrogate):
         for k, (deg, n) in enumerate(zip(degs, (n1, n2)), start=1):
             if deg < 2:
                 warnings.warn(
-                    f"region {k} has only {n} training points: its response surface is of "
+                    f"region {k} has only {plural(n, 'training point')}: its response surface is of "
                     f"degree {deg} instead of 2",
                     UserWarning,
                     stacklevel=3,

@@ -148,7 +148,8 @@ def test_a_crafted_results_file_cannot_write_or_read_outside_the_run(
     (run / "results.json").write_text(json.dumps(results))
     (tmp_path / "samples.csv").write_text("x\n1\n")
     rc, _, err = uq(capsys, "report", run)
-    assert rc == 2 and err.startswith("error: file name") and err.count("\n") == 1, err
+    assert rc == 2 and err.startswith("error: ") and err.count("\n") == 1, err
+    assert "file name" in err or f"{run / 'results.json'}: " in err, err  # refused on reading
     assert sorted(p.name for p in tmp_path.rglob("*")) == [
         "deep",
         "results.json",
@@ -207,3 +208,20 @@ def test_report_script_names_a_missing_run_and_writes_nowhere(tmp_path):
         f"examples/attar_dowell_1d.toml --out {run}` first)\n"
     )
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_exceedance_title_says_what_the_bars_are(swept_run, drawn, tmp_path):
+    from uqcore.plotting import plot_exceedance
+
+    results = read_results(swept_run)
+    plot_exceedance(results, "y", tmp_path / "own.png", {})
+    title = drawn["own.png"].get_suptitle()
+    assert "bars: each surrogate's own 95% error interval" in title, title
+    assert "full model: Wilson 95% confidence interval of its Monte Carlo sample" in title
+    for case in results["cases"]:  # surrogates without an interval of their own
+        for entry in case["methods"].values():
+            entry["stats"]["y"].pop("surrogate_ci", None)
+    plot_exceedance(results, "y", tmp_path / "sampled.png", {})
+    title = drawn["sampled.png"].get_suptitle()
+    assert "own" not in title, title
+    assert "surrogates: Wilson 95% interval of their Monte Carlo sample" in title
