@@ -1,6 +1,8 @@
 """Adaptive (sequential) designs against fixed LHS on the analytic bifurcation models.
 
-For each model of ``uq_testmodels/onset.py`` (exact P(y > L) by quadrature) and each of
+For each model of ``uq_testmodels/onset.py`` (exact P(y > L) by quadrature; also
+``saturating-onset``, the 1-D onset with ``onset = "saturating"``, a branch that levels
+off, so that one level crosses it far from the boundary) and each of
 ``--designs`` random Latin hypercube designs (seeds 0, 1, ...):
 
 - **fixed**: an LHS of the full budget, fitted once;
@@ -57,6 +59,19 @@ CASES = {
             ("gp", "gp", {}),
         ],
     ),
+    "saturating-onset": (
+        8,
+        (0.5, 0.8),
+        [
+            ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (extrapolate)",
+                "two-region-quadratic",
+                {"boundary_estimate": "extrapolate"},
+            ),
+            ("gp", "gp", {}),
+        ],
+    ),
     "curved-boundary": (
         15,
         (0.5, 1.25),
@@ -81,6 +96,8 @@ CASES = {
         ],
     ),
 }
+# cases that are a registered model with options: name -> (model, options)
+VARIANTS = {"saturating-onset": ("supercritical-onset", {"onset": "saturating"})}
 MEAN, STD = 1.0, 0.1
 
 
@@ -127,7 +144,8 @@ def main() -> None:
     print("|---|---|---|---:|---:|---:|---:|---:|")
     for name in args.models:
         budget, levels, methods = CASES[name]
-        model = uqcore.load_model(name)
+        model_name, options = VARIANTS.get(name, (name, {}))
+        model = uqcore.load_model(model_name, **options)
         random = [
             RandomParameter(n, "normal", {"mean": MEAN, "std": STD}) for n in model.input_names()
         ]

@@ -394,6 +394,10 @@ class TwoRegionSurrogate(Surrogate):
         levels = [L for L in levels if L > self.threshold_]
         if levels:
             doubt = self._level_doubt(X, y, C, s_c > 0, levels)
+            # only the disputed mass whose region decides an exceedance can move P(y > L)
+            disputed = disputed * self._region_decides(C, levels)
+            p_gap = float(disputed.mean())
+            in_gap = in_gap & (disputed > 0)
         if p_gap > GAP_TOLERANCE and 0.5 * p_gap >= doubt.mean():
             if d == 1:
                 band = np.flatnonzero(in_gap)
@@ -410,6 +414,13 @@ class TwoRegionSurrogate(Surrogate):
         if doubt.max() > 0:
             return maximin_indices(X, C, n, weight=doubt + 1e-300, cap=LEVEL_SPACING)
         return maximin_indices(X, C, n)
+
+    def _region_decides(self, C: NDArray[np.float64], levels: list[float]) -> NDArray[np.bool_]:
+        """Where the region decides an exceedance: the two regional fits fall on
+        opposite sides of some level, so moving the boundary across the candidate moves
+        ``P(y > L)``; elsewhere the boundary's doubt cannot change that statistic."""
+        f1, f2 = self.models_[0].predict(C), self.models_[1].predict(C)
+        return np.any([(f1 > L) != (f2 > L) for L in levels], axis=0)
 
     def _boundary_doubt(self, X, y, C, in_gap) -> NDArray[np.float64]:
         """How disputed each candidate's region is, in [0, 1]; here the boundary's gap

@@ -10,6 +10,10 @@ with the boundary ``m = 0``, curved when ``k != 0``. Two onsets ``F`` (nondecrea
     ``F = eps h e^{m}`` below the boundary (a small, nonzero rms), ``h (1 + m / 2)`` above.
 ``"sqrt"`` (supercritical, continuous with a kink)
     ``F = 0`` below, ``h sqrt(m)`` above: the limit-cycle amplitude of a Hopf normal form.
+``"saturating"`` (supercritical, then saturating: an S-shaped branch)
+    ``F = 0`` below, ``h tanh(sqrt(m))`` above: a square-root onset whose branch levels off
+    towards ``h``, so no quadratic fits it over the whole post-bifurcation region (the
+    delta wing's limit-cycle branches look like this).
 
 Because ``F`` is monotone, ``y > L`` exactly when ``m > m_L`` (:meth:`OnsetModel.margin_at`),
 and for independent normal inputs ``m = q(x_1) + R`` with ``q`` a quadratic and
@@ -44,7 +48,7 @@ from uqcore.errors import UQInputError
 from uqcore.model import InputSpec, Model, OutputSpec
 from uqcore.params import RandomParameter
 
-ONSETS = ("jump", "sqrt")
+ONSETS = ("jump", "sqrt", "saturating")
 SMALL = 0.01  # eps: the pre-bifurcation response of the jump is below eps * height
 N_QUAD = 96  # Gauss-Legendre nodes per smooth piece
 
@@ -67,7 +71,7 @@ class OnsetModel(Model):
     Parameters
     ----------
     onset
-        ``"jump"`` (subcritical-like) or ``"sqrt"`` (supercritical).
+        ``"jump"`` (subcritical-like), ``"sqrt"`` (supercritical) or ``"saturating"``.
     weights
         ``w_i``, one per input.
     curvature
@@ -95,7 +99,7 @@ class OnsetModel(Model):
         onset = d["onset"] if onset is None else onset
         if onset not in ONSETS:
             raise UQInputError(
-                f"model.{self.name}.onset", f"unknown onset {onset!r}", "use jump or sqrt"
+                f"model.{self.name}.onset", f"unknown onset {onset!r}", "use jump, sqrt or saturating"
             )
         weights = d["weights"] if weights is None else weights
         try:
@@ -143,6 +147,8 @@ class OnsetModel(Model):
         h = self.height
         if self.onset == "jump":
             return np.where(m < 0, SMALL * h * np.exp(np.minimum(m, 0.0)), h * (1 + 0.5 * m))
+        if self.onset == "saturating":
+            return h * np.tanh(np.sqrt(np.maximum(m, 0.0)))
         return h * np.sqrt(np.maximum(m, 0.0))
 
     def margin_at(self, level: float) -> float:
@@ -154,7 +160,11 @@ class OnsetModel(Model):
             if level < SMALL * h:
                 return float(np.log(level / (SMALL * h)))
             return max(0.0, 2.0 * (level / h - 1.0))
-        return -np.inf if level < 0 else float((level / h) ** 2)
+        if level < 0:
+            return -np.inf
+        if self.onset == "saturating":
+            return np.inf if level >= h else float(np.arctanh(level / h) ** 2)
+        return float((level / h) ** 2)
 
     def _evaluate(self, batch: dict[str, NDArray[np.float64]]) -> dict[str, NDArray]:
         X = np.column_stack([batch[f"x{i + 1}"] for i in range(self.dim)])
@@ -204,7 +214,7 @@ class OnsetModel(Model):
         mu1, s1, mu_r, s_r = self._structure(random)
         m_l = self.margin_at(level)
         if not np.isfinite(m_l):
-            return 1.0
+            return 1.0 if m_l < 0 else 0.0
         if s_r == 0:
             return self._expect_x1(
                 lambda x: (self._q(x) + mu_r > m_l).astype(float),

@@ -48,6 +48,24 @@ def test_margin_and_boundary():
     np.testing.assert_allclose(curved.margin(np.column_stack([1 + z1, x2])), 0, atol=1e-12)
 
 
+@pytest.mark.parametrize(("mean", "std"), [(1.0, 0.1), (1.02, 0.07)])
+def test_saturating_onset_exact_statistics(mean, std):
+    model = uqcore.load_model("supercritical-onset", onset="saturating")
+    random = _normal_inputs(model, mean, std)
+    n = 200_000
+    _, y = _sample(model, n, seed=7 + int(100 * mean), mean=mean, std=std)
+    assert y.max() < model.height  # the branch levels off below h
+    for level in (0.005, 0.5, 0.8, 0.95):
+        p = model.exceedance(level, random)
+        tol = 4.5 * np.sqrt(max(p * (1 - p), 1e-4) / n)
+        assert abs(np.mean(y > level) - p) < tol, (level, p)
+    assert model.exceedance(1.0, random) == 0.0
+    assert abs(y.mean() - model.mean(random)) < 4.5 * y.std() / np.sqrt(n)
+    for level in (0.003, 0.2, 0.9):
+        m = model.margin_at(level)
+        assert model.response(m + 1e-9) > level >= model.response(m - 1e-9)
+
+
 def test_level_inverse():
     for name in MODELS:
         model = uqcore.load_model(name)
