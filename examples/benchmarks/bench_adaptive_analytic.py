@@ -42,6 +42,11 @@ CASES = {
         (0.5, 1.25),
         [
             ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (anchored, region 2 auto)",
+                "two-region-quadratic",
+                {"region2_model": "auto"},
+            ),
             ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
             ("gp", "gp", {}),
         ],
@@ -51,6 +56,11 @@ CASES = {
         (0.5, 1.0),
         [
             ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (anchored, region 2 auto)",
+                "two-region-quadratic",
+                {"region2_model": "auto"},
+            ),
             (
                 "two-region (extrapolate)",
                 "two-region-quadratic",
@@ -64,6 +74,11 @@ CASES = {
         (0.5, 0.8),
         [
             ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (anchored, region 2 auto)",
+                "two-region-quadratic",
+                {"region2_model": "auto"},
+            ),
             (
                 "two-region (extrapolate)",
                 "two-region-quadratic",

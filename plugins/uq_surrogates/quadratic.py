@@ -19,7 +19,7 @@ from sklearn.utils.validation import _check_sample_weight
 
 from uq_surrogates._validation import check_fit_data, check_predict_data
 from uqcore.errors import UQInputError
-from uqcore.options import as_int
+from uqcore.options import as_bool, as_int
 from uqcore.surrogate import Surrogate
 
 
@@ -93,6 +93,11 @@ class QuadraticResponseSurface(Surrogate):
     degree
         Total polynomial degree (2: full quadratic with cross terms; 1 and 0 are used as
         fallbacks by the two-region surrogates when a region has too few points).
+    squared
+        ``False`` (the paper): the polynomial is the output. ``True``: the polynomial
+        is fitted to ``y |y|`` and the prediction is its signed square root, so a branch
+        that grows like the root of the distance to a bifurcation (a supercritical
+        limit-cycle amplitude, ``r^2 ~ mu``) is a polynomial, and a linear one stays exact.
 
     Attributes
     ----------
@@ -104,12 +109,14 @@ class QuadraticResponseSurface(Surrogate):
         Coefficients in the scaled coordinates ``(x - center_) / scale_``.
     """
 
-    def __init__(self, degree: int = 2) -> None:
+    def __init__(self, degree: int = 2, squared: bool = False) -> None:
         self.degree = degree
+        self.squared = squared
 
     def check_params(self) -> None:
-        """``degree``: an integer from 0 to 10."""
+        """``degree``: an integer from 0 to 10; ``squared``: a boolean."""
         as_int(self.degree, "surrogate.degree", low=0, high=10)
+        as_bool(self.squared, "surrogate.squared")
 
     def n_coefficients(self, n_features: int) -> int:
         """``comb(n + degree, degree)``: 3 in 1-D, 6 in 2-D for the quadratic."""
@@ -135,7 +142,8 @@ class QuadraticResponseSurface(Surrogate):
         self.scale_ = np.where(scale > 0, scale, 1.0)
         self.powers_ = monomial_powers(X.shape[1], int(self.degree))
         A = polynomial_features((X - self.center_) / self.scale_, self.powers_)
-        self.coef_, sse = weighted_lstsq(A, y, w)
+        target = y * np.abs(y) if self.squared else y
+        self.coef_, sse = weighted_lstsq(A, target, w)
         self.training_sse_ = sse
         return self
 
@@ -143,7 +151,11 @@ class QuadraticResponseSurface(Surrogate):
         self, X: ArrayLike, y: ArrayLike, folds: int | None = None
     ) -> dict[str, float]:
         """Leave-one-out (closed form, from the leverages) or k-fold rmse."""
-        if folds is not None or len(y) - 1 < self.n_coefficients(np.shape(X)[1]):
+        if (
+            folds is not None
+            or self.squared
+            or len(y) - 1 < self.n_coefficients(np.shape(X)[1])
+        ):
             return super().cross_validation_error(X, y, folds)
         model = QuadraticResponseSurface(degree=self.degree).fit(X, y)
         X = np.asarray(X, dtype=float)
@@ -153,4 +165,7 @@ class QuadraticResponseSurface(Surrogate):
     def predict(self, X: ArrayLike) -> NDArray[np.float64]:
         """Evaluate the polynomial at ``X`` (n, d), vectorized over the rows."""
         X = check_predict_data(self, X)
-        return polynomial_features((X - self.center_) / self.scale_, self.powers_) @ self.coef_
+        g = polynomial_features((X - self.center_) / self.scale_, self.powers_) @ self.coef_
+        if self.squared:
+            return np.sign(g) * np.sqrt(np.abs(g))
+        return g

@@ -137,6 +137,52 @@ def check_boundary_estimate(value: object) -> str:
     return str(value)
 
 
+REGION2_MODELS = ("quadratic", "square", "auto")
+
+
+def check_region2_model(value: object) -> str:
+    """Validate the ``region2_model`` parameter (one of :data:`REGION2_MODELS`)."""
+    if value not in REGION2_MODELS:
+        raise UQInputError(
+            "surrogate.region2_model",
+            f"unknown region-2 model {value!r}",
+            f"use one of {', '.join(REGION2_MODELS)}",
+        )
+    return str(value)
+
+
+def region2_squared(
+    choice: str,
+    degree: int,
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    weights: NDArray[np.float64],
+) -> bool:
+    """Whether the region-2 polynomial is fitted to ``y |y|``, for ``region2_model = choice``.
+
+    ``"auto"`` compares the leave-one-out rms error (in output units, weighted) of the
+    polynomial in ``y`` and in ``y |y|`` on the region's points and keeps the smaller,
+    the plain one on ties and when a fold would leave fewer points than coefficients.
+    """
+    from uq_surrogates.quadratic import QuadraticResponseSurface
+
+    if choice != "auto":
+        return choice == "square"
+    n_coef = comb(X.shape[1] + degree, degree)
+    if len(y) - 1 < n_coef:  # every fold must still determine the polynomial
+        return False
+    errors = {}
+    for squared in (False, True):
+        residuals = np.empty(len(y))
+        for i in range(len(y)):
+            keep = np.arange(len(y)) != i
+            model = QuadraticResponseSurface(degree=degree, squared=squared)
+            model.fit(X[keep], y[keep], sample_weight=weights[keep])
+            residuals[i] = model.predict(X[i : i + 1])[0] - y[i]
+        errors[squared] = float(np.sum(weights * residuals**2))
+    return errors[True] < errors[False]
+
+
 class ExtrapolationObjective:
     """Where the region-2 branch, extrapolated, falls to the threshold on a candidate boundary.
 
@@ -482,7 +528,9 @@ class TwoRegionSurrogate(Surrogate):
         if not isinstance(degree, (int, np.integer)) or degree < 1:
             return None
         Xk, yk, wk, _ = self._regional_training(X, y)[k]
-        lower = QuadraticResponseSurface(degree=int(degree) - 1).fit(Xk, yk, sample_weight=wk)
+        squared = bool(getattr(self.models_[k], "squared", False))
+        lower = QuadraticResponseSurface(degree=int(degree) - 1, squared=squared)
+        lower = lower.fit(Xk, yk, sample_weight=wk)
         return lower.predict(X_mc)
 
     def statistic_intervals(

@@ -24,7 +24,9 @@ from uq_surrogates.regions import (
     ExtrapolationObjective,
     TwoRegionSurrogate,
     check_boundary_estimate,
+    check_region2_model,
     fallback_degree,
+    region2_squared,
 )
 from uqcore.errors import UQInputError
 
@@ -53,6 +55,12 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         middle of the gap between the nearest region-1 and region-2 points) or
         ``"extrapolate"`` (where the region-2 fit, extrapolated, reaches the threshold: a
         supercritical branch growing continuously from zero).
+    region2_model
+        The region-2 (post-bifurcation) response surface: ``"quadratic"`` (the paper),
+        ``"square"`` (a quadratic in ``y |y|``, its signed root predicted: a branch that
+        grows like the root of the distance to the boundary) or ``"auto"`` (the one of the
+        two with the smaller leave-one-out error on the region-2 runs; the quadratic when
+        the region has too few runs to tell).
 
     Attributes
     ----------
@@ -70,6 +78,8 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         Training points on the wrong side of the fitted boundary (0 for separable data).
     models_
         The region-1 and region-2 :class:`QuadraticResponseSurface`.
+    region2_squared_
+        Whether the region-2 polynomial is fitted to ``y |y|`` (``region2_model``).
     """
 
     def __init__(
@@ -80,6 +90,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         anchor_region2: bool = False,
         n_grid: int = 25,
         boundary_estimate: str = "anchored",
+        region2_model: str = "quadratic",
     ) -> None:
         self.threshold = threshold
         self.threshold_fraction = threshold_fraction
@@ -87,10 +98,12 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         self.anchor_region2 = anchor_region2
         self.n_grid = n_grid
         self.boundary_estimate = boundary_estimate
+        self.region2_model = region2_model
 
     def check_params(self) -> None:
         """Finite threshold, fraction in (0, 1), non-negative anchor weight, a grid size."""
         check_region_params(self)
+        check_region2_model(self.region2_model)
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics: 6 in 1-D, 12 in 2-D (the paper used 8 and 15 points)."""
@@ -208,6 +221,11 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
                 Xk = np.vstack([Xk, Xa])
                 yk = np.concatenate([yk, np.full(len(Xa), self.threshold_)])
                 weights = np.concatenate([weights, wa])
-            models.append(QuadraticResponseSurface(degree=degs[k]).fit(Xk, yk, weights))
+            squared = False
+            if k == 1:
+                squared = region2_squared(self.region2_model, degs[k], Xk, yk, weights)
+                self.region2_squared_ = squared
+            model = QuadraticResponseSurface(degree=degs[k], squared=squared)
+            models.append(model.fit(Xk, yk, weights))
         self.models_ = models
         return self

@@ -157,3 +157,18 @@ def test_change_line_suggestions_lie_in_the_middle_of_its_gap():
     q1, q3 = np.quantile(inside, [0.25, 0.75])
     assert np.all((score[idx] >= q1) & (score[idx] <= q3))
     assert len(set(idx.tolist())) == 3
+
+
+def test_boundary_doubt_that_moves_no_exceedance_is_not_bisected():
+    # a branch that grows from zero: in the gap (1.0, 1.14) both regional fits lie below
+    # the level 0.8, so where the boundary falls there cannot change P(y > 0.8)
+    model = uqcore.load_model("supercritical-onset", onset="saturating")
+    C = _candidates(1)
+    s = uqcore.load_surrogate("two-region-quadratic")
+    y = _run(model, X_GAP)
+    (k,) = s.suggest(X_GAP, y, C, n=1, levels=[0.8])
+    lo, hi = s._gap(X_GAP, y)
+    assert not lo < s._signed_score(C[k : k + 1])[0] < hi
+    assert abs(s.predict(C[k : k + 1])[0] - 0.8) < 0.1  # at the level crossing instead
+    (k,) = s.suggest(X_GAP, y, C, n=1, levels=[0.3])  # 0.3 is crossed in the gap: bisect
+    assert lo < s._signed_score(C[k : k + 1])[0] < hi

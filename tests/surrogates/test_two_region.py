@@ -127,3 +127,45 @@ def test_uninformative_anchor_gives_maximum_margin(design_1d):
     assert cs.boundary_info()["level"] * cs.reference_[0] == pytest.approx(
         np.sqrt(x[5] * x[6]), rel=1e-12
     )
+
+
+def _onset_design(onset, n=10):
+    model = uqcore.load_model("supercritical-onset", onset=onset)
+    X = np.linspace(0.8, 1.3, n)[:, None]
+    return model, X, model.evaluate({"x1": X[:, 0]})["y"]
+
+
+def test_region2_square_model_is_exact_on_a_square_root_branch():
+    model, X, y = _onset_design("sqrt")
+    X_new = np.linspace(1.1, 1.3, 7)[:, None]  # region 2, away from the gap
+    truth = model.evaluate({"x1": X_new[:, 0]})["y"]
+    plain = uqcore.load_surrogate("two-region-quadratic").fit(X, y)
+    square = uqcore.load_surrogate("two-region-quadratic", region2_model="square").fit(X, y)
+    assert not plain.region2_squared_ and square.region2_squared_
+    assert np.abs(square.predict(X_new) - truth).max() < 1e-9
+    assert np.abs(plain.predict(X_new) - truth).max() > 1e-2
+
+
+def test_region2_auto_picks_by_leave_one_out_error():
+    _, X, y = _onset_design("sqrt")
+    assert uqcore.load_surrogate("two-region-quadratic", region2_model="auto").fit(
+        X, y
+    ).region2_squared_
+    # a branch that is a quadratic in x: y|y| is not, and auto keeps the quadratic
+    y_quad = np.where(X[:, 0] > 1.05, 1.0 + 8 * (X[:, 0] - 1.05) - 20 * (X[:, 0] - 1.05) ** 2, 0)
+    s = uqcore.load_surrogate("two-region-quadratic", region2_model="auto").fit(X, y_quad)
+    assert not s.region2_squared_
+    # too few region-2 runs to leave one out: the paper's quadratic
+    X3, y3 = X[:8], y[:8]
+    assert (y3 > 0).sum() == 3
+    s = uqcore.load_surrogate("two-region-quadratic", region2_model="auto").fit(X3, y3)
+    assert not s.region2_squared_
+
+
+def test_region2_model_round_trips_and_is_validated():
+    _, X, y = _onset_design("saturating")
+    s = uqcore.load_surrogate("two-region-quadratic", region2_model="auto").fit(X, y)
+    again = type(s).from_dict(s.to_dict())
+    np.testing.assert_array_equal(again.predict(X), s.predict(X))
+    with pytest.raises(UQInputError, match=r"^surrogate\.region2_model: "):
+        uqcore.load_surrogate("two-region-quadratic", region2_model="cubic").fit(X, y)
