@@ -151,11 +151,7 @@ class QuadraticResponseSurface(Surrogate):
         self, X: ArrayLike, y: ArrayLike, folds: int | None = None
     ) -> dict[str, float]:
         """Leave-one-out (closed form, from the leverages) or k-fold rmse."""
-        if (
-            folds is not None
-            or self.squared
-            or len(y) - 1 < self.n_coefficients(np.shape(X)[1])
-        ):
+        if folds is not None or self.squared or len(y) - 1 < self.n_coefficients(np.shape(X)[1]):
             return super().cross_validation_error(X, y, folds)
         model = QuadraticResponseSurface(degree=self.degree).fit(X, y)
         X = np.asarray(X, dtype=float)

@@ -99,7 +99,9 @@ class OnsetModel(Model):
         onset = d["onset"] if onset is None else onset
         if onset not in ONSETS:
             raise UQInputError(
-                f"model.{self.name}.onset", f"unknown onset {onset!r}", "use jump, sqrt or saturating"
+                f"model.{self.name}.onset",
+                f"unknown onset {onset!r}",
+                "use jump, sqrt or saturating",
             )
         weights = d["weights"] if weights is None else weights
         try:

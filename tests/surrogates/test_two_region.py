@@ -148,9 +148,11 @@ def test_region2_square_model_is_exact_on_a_square_root_branch():
 
 def test_region2_auto_picks_by_leave_one_out_error():
     _, X, y = _onset_design("sqrt")
-    assert uqcore.load_surrogate("two-region-quadratic", region2_model="auto").fit(
-        X, y
-    ).region2_squared_
+    assert (
+        uqcore.load_surrogate("two-region-quadratic", region2_model="auto")
+        .fit(X, y)
+        .region2_squared_
+    )
     # a branch that is a quadratic in x: y|y| is not, and auto keeps the quadratic
     y_quad = np.where(X[:, 0] > 1.05, 1.0 + 8 * (X[:, 0] - 1.05) - 20 * (X[:, 0] - 1.05) ** 2, 0)
     s = uqcore.load_surrogate("two-region-quadratic", region2_model="auto").fit(X, y_quad)
