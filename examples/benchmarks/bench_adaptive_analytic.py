@@ -92,6 +92,11 @@ CASES = {
         (0.5, 1.25),
         [
             ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (anchored, region 2 auto)",
+                "two-region-quadratic",
+                {"region2_model": "auto"},
+            ),
             ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
             (
                 "change-surface classifier (midpoint)",
