@@ -41,7 +41,9 @@ from uq_surrogates.regions import (
     ExtrapolationObjective,
     TwoRegionSurrogate,
     check_boundary_estimate,
+    check_region2_model,
     fallback_degree,
+    region2_squared,
 )
 from uqcore.errors import UQInputError
 from uqcore.options import as_choice, as_float, as_int
@@ -102,6 +104,10 @@ class ChangeSurface(TwoRegionSurrogate):
         ``"anchored"`` (step 6 of the paper, jointly with the direction), ``"midpoint"``
         (middle of the admissible gap) or ``"extrapolate"`` (where the region-2 fit
         reaches the threshold); the latter two keep the logistic-regression direction.
+    region2_model
+        ``"quadratic"`` (default), ``"square"`` or ``"auto"``: as in
+        :class:`~uq_surrogates.two_region.TwoRegionQuadratic`, for a ``"quadratic"``
+        region-2 model (its polynomial fitted to ``y |y|`` or not).
 
     Attributes
     ----------
@@ -130,6 +136,7 @@ class ChangeSurface(TwoRegionSurrogate):
         C: float = 1e4,
         n_grid: int = 15,
         boundary_estimate: str = "anchored",
+        region2_model: str = "quadratic",
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -143,6 +150,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.C = C
         self.n_grid = n_grid
         self.boundary_estimate = boundary_estimate
+        self.region2_model = region2_model
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -229,6 +237,7 @@ class ChangeSurface(TwoRegionSurrogate):
     def check_params(self) -> None:
         """The shared two-region checks, known boundary and classifier, regional models."""
         check_region_params(self)
+        check_region2_model(self.region2_model)
         as_choice(self.boundary, "surrogate.boundary", BOUNDARIES)
         as_choice(self.classifier, "surrogate.classifier", CLASSIFIERS)
         as_int(self.classifier_degree, "surrogate.classifier_degree", low=1, high=10)
@@ -393,6 +402,10 @@ class ChangeSurface(TwoRegionSurrogate):
                 Xk = np.vstack([Xk, Xa])
                 yk = np.concatenate([yk, np.full(len(Xa), self.threshold_)])
                 wk = np.concatenate([wk, wa])
+            if k == 1 and name == "quadratic" and self.region2_model != "quadratic":
+                degree = fallback_degree(len(yk), d, int(params.get("degree", 2)))
+                squared = region2_squared(self.region2_model, degree, Xk, yk, wk)
+                params = {**params, "squared": squared}
             models.append(self._fit_region_model(name, params, Xk, yk, wk, k + 1))
         self.models_ = models
         return self
@@ -472,7 +485,8 @@ class ChangeSurface(TwoRegionSurrogate):
                 UserWarning,
                 stacklevel=3,
             )
-            model = QuadraticResponseSurface(degree=deg)
+            squared = bool(params.get("squared", False)) and name == "quadratic"
+            model = QuadraticResponseSurface(degree=deg, squared=squared)
         if has_fit_parameter(model, "sample_weight"):
             return model.fit(X, y, sample_weight=w)
         Xu, idx = np.unique(X, axis=0, return_index=True)

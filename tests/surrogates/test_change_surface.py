@@ -125,3 +125,16 @@ def test_bisect_level_finds_points_on_the_level():
     P, ok = bisect_level(lambda V: V.sum(axis=1), A, B, 1.0)
     assert ok.all()
     np.testing.assert_allclose(P.sum(axis=1), 1.0, atol=1e-12)
+
+
+def test_region2_model_auto_fits_a_square_root_branch():
+    model = uqcore.load_model("supercritical-onset")
+    X = np.linspace(0.8, 1.3, 10)[:, None]
+    y = model.evaluate({"x1": X[:, 0]})["y"]
+    X_new = np.linspace(1.1, 1.3, 7)[:, None]
+    truth = model.evaluate({"x1": X_new[:, 0]})["y"]
+    s = uqcore.load_surrogate("change-surface", region2_model="auto").fit(X, y)
+    assert s.models_[1].squared and np.abs(s.predict(X_new) - truth).max() < 1e-9
+    assert not uqcore.load_surrogate("change-surface").fit(X, y).models_[1].squared
+    with pytest.raises(UQInputError, match=r"^surrogate\.region2_model: "):
+        uqcore.load_surrogate("change-surface", region2_model="x").fit(X, y)
