@@ -112,6 +112,11 @@ CASES = {
         [
             ("change-surface (anchored)", "change-surface", {}),
             ("change-surface (midpoint)", "change-surface", {"boundary_estimate": "midpoint"}),
+            (
+                "change-surface (midpoint, region 2 auto)",
+                "change-surface",
+                {"boundary_estimate": "midpoint", "region2_model": "auto"},
+            ),
             ("gp", "gp", {}),
         ],
     ),
