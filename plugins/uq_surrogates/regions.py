@@ -395,7 +395,9 @@ class TwoRegionSurrogate(Surrogate):
 
         Fits to ``(X, y)``; the boundary's doubt is the probability of the candidates
         whose region is disputed (:meth:`_boundary_doubt`; 1-D and the change line: those
-        between the nearest region-1 and region-2 training points). Then, in this order:
+        between the nearest region-1 and region-2 training points), with ``levels`` only
+        where the region decides an exceedance (:meth:`_region_decides`). Then, in this
+        order:
         (1) if a region has at most a quadratic's coefficients of runs and the doubt is
         under ``FILL_BELOW``: density-weighted maximin in that region; (2) if the doubt
         exceeds ``GAP_TOLERANCE`` and half of it is at least the doubt at the levels:
