@@ -1,6 +1,8 @@
 """Adaptive (sequential) designs against fixed LHS on the analytic bifurcation models.
 
-For each model of ``uq_testmodels/onset.py`` (exact P(y > L) by quadrature) and each of
+For each model of ``uq_testmodels/onset.py`` (exact P(y > L) by quadrature; also
+``saturating-onset``, the 1-D onset with ``onset = "saturating"``, a branch that levels
+off, so that one level crosses it far from the boundary) and each of
 ``--designs`` random Latin hypercube designs (seeds 0, 1, ...):
 
 - **fixed**: an LHS of the full budget, fitted once;
@@ -40,6 +42,11 @@ CASES = {
         (0.5, 1.25),
         [
             ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (anchored, region 2 auto)",
+                "two-region-quadratic",
+                {"region2_model": "auto"},
+            ),
             ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
             ("gp", "gp", {}),
         ],
@@ -49,6 +56,29 @@ CASES = {
         (0.5, 1.0),
         [
             ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (anchored, region 2 auto)",
+                "two-region-quadratic",
+                {"region2_model": "auto"},
+            ),
+            (
+                "two-region (extrapolate)",
+                "two-region-quadratic",
+                {"boundary_estimate": "extrapolate"},
+            ),
+            ("gp", "gp", {}),
+        ],
+    ),
+    "saturating-onset": (
+        8,
+        (0.5, 0.8),
+        [
+            ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (anchored, region 2 auto)",
+                "two-region-quadratic",
+                {"region2_model": "auto"},
+            ),
             (
                 "two-region (extrapolate)",
                 "two-region-quadratic",
@@ -62,6 +92,11 @@ CASES = {
         (0.5, 1.25),
         [
             ("two-region (anchored)", "two-region-quadratic", {}),
+            (
+                "two-region (anchored, region 2 auto)",
+                "two-region-quadratic",
+                {"region2_model": "auto"},
+            ),
             ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
             (
                 "change-surface classifier (midpoint)",
@@ -77,10 +112,17 @@ CASES = {
         [
             ("change-surface (anchored)", "change-surface", {}),
             ("change-surface (midpoint)", "change-surface", {"boundary_estimate": "midpoint"}),
+            (
+                "change-surface (midpoint, region 2 auto)",
+                "change-surface",
+                {"boundary_estimate": "midpoint", "region2_model": "auto"},
+            ),
             ("gp", "gp", {}),
         ],
     ),
 }
+# cases that are a registered model with options: name -> (model, options)
+VARIANTS = {"saturating-onset": ("supercritical-onset", {"onset": "saturating"})}
 MEAN, STD = 1.0, 0.1
 
 
@@ -127,7 +169,8 @@ def main() -> None:
     print("|---|---|---|---:|---:|---:|---:|---:|")
     for name in args.models:
         budget, levels, methods = CASES[name]
-        model = uqcore.load_model(name)
+        model_name, options = VARIANTS.get(name, (name, {}))
+        model = uqcore.load_model(model_name, **options)
         random = [
             RandomParameter(n, "normal", {"mean": MEAN, "std": STD}) for n in model.input_names()
         ]

@@ -137,6 +137,52 @@ def check_boundary_estimate(value: object) -> str:
     return str(value)
 
 
+REGION2_MODELS = ("quadratic", "square", "auto")
+
+
+def check_region2_model(value: object) -> str:
+    """Validate the ``region2_model`` parameter (one of :data:`REGION2_MODELS`)."""
+    if value not in REGION2_MODELS:
+        raise UQInputError(
+            "surrogate.region2_model",
+            f"unknown region-2 model {value!r}",
+            f"use one of {', '.join(REGION2_MODELS)}",
+        )
+    return str(value)
+
+
+def region2_squared(
+    choice: str,
+    degree: int,
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    weights: NDArray[np.float64],
+) -> bool:
+    """Whether the region-2 polynomial is fitted to ``y |y|``, for ``region2_model = choice``.
+
+    ``"auto"`` compares the leave-one-out rms error (in output units, weighted) of the
+    polynomial in ``y`` and in ``y |y|`` on the region's points and keeps the smaller,
+    the plain one on ties and when a fold would leave fewer points than coefficients.
+    """
+    from uq_surrogates.quadratic import QuadraticResponseSurface
+
+    if choice != "auto":
+        return choice == "square"
+    n_coef = comb(X.shape[1] + degree, degree)
+    if len(y) - 1 < n_coef:  # every fold must still determine the polynomial
+        return False
+    errors = {}
+    for squared in (False, True):
+        residuals = np.empty(len(y))
+        for i in range(len(y)):
+            keep = np.arange(len(y)) != i
+            model = QuadraticResponseSurface(degree=degree, squared=squared)
+            model.fit(X[keep], y[keep], sample_weight=weights[keep])
+            residuals[i] = model.predict(X[i : i + 1])[0] - y[i]
+        errors[squared] = float(np.sum(weights * residuals**2))
+    return errors[True] < errors[False]
+
+
 class ExtrapolationObjective:
     """Where the region-2 branch, extrapolated, falls to the threshold on a candidate boundary.
 
@@ -349,7 +395,9 @@ class TwoRegionSurrogate(Surrogate):
 
         Fits to ``(X, y)``; the boundary's doubt is the probability of the candidates
         whose region is disputed (:meth:`_boundary_doubt`; 1-D and the change line: those
-        between the nearest region-1 and region-2 training points). Then, in this order:
+        between the nearest region-1 and region-2 training points), with ``levels`` only
+        where the region decides an exceedance (:meth:`_region_decides`). Then, in this
+        order:
         (1) if a region has at most a quadratic's coefficients of runs and the doubt is
         under ``FILL_BELOW``: density-weighted maximin in that region; (2) if the doubt
         exceeds ``GAP_TOLERANCE`` and half of it is at least the doubt at the levels:
@@ -394,6 +442,10 @@ class TwoRegionSurrogate(Surrogate):
         levels = [L for L in levels if L > self.threshold_]
         if levels:
             doubt = self._level_doubt(X, y, C, s_c > 0, levels)
+            # only the disputed mass whose region decides an exceedance can move P(y > L)
+            disputed = disputed * self._region_decides(C, levels)
+            p_gap = float(disputed.mean())
+            in_gap = in_gap & (disputed > 0)
         if p_gap > GAP_TOLERANCE and 0.5 * p_gap >= doubt.mean():
             if d == 1:
                 band = np.flatnonzero(in_gap)
@@ -410,6 +462,13 @@ class TwoRegionSurrogate(Surrogate):
         if doubt.max() > 0:
             return maximin_indices(X, C, n, weight=doubt + 1e-300, cap=LEVEL_SPACING)
         return maximin_indices(X, C, n)
+
+    def _region_decides(self, C: NDArray[np.float64], levels: list[float]) -> NDArray[np.bool_]:
+        """Where the region decides an exceedance: the two regional fits fall on
+        opposite sides of some level, so moving the boundary across the candidate moves
+        ``P(y > L)``; elsewhere the boundary's doubt cannot change that statistic."""
+        f1, f2 = self.models_[0].predict(C), self.models_[1].predict(C)
+        return np.any([(f1 > L) != (f2 > L) for L in levels], axis=0)
 
     def _boundary_doubt(self, X, y, C, in_gap) -> NDArray[np.float64]:
         """How disputed each candidate's region is, in [0, 1]; here the boundary's gap
@@ -471,7 +530,9 @@ class TwoRegionSurrogate(Surrogate):
         if not isinstance(degree, (int, np.integer)) or degree < 1:
             return None
         Xk, yk, wk, _ = self._regional_training(X, y)[k]
-        lower = QuadraticResponseSurface(degree=int(degree) - 1).fit(Xk, yk, sample_weight=wk)
+        squared = bool(getattr(self.models_[k], "squared", False))
+        lower = QuadraticResponseSurface(degree=int(degree) - 1, squared=squared)
+        lower = lower.fit(Xk, yk, sample_weight=wk)
         return lower.predict(X_mc)
 
     def statistic_intervals(
