@@ -7,6 +7,19 @@ from typing import Any
 TIMING_KEYS = {"seconds", "timings", "run", "wall"}
 
 
+def run_uq(capsys: Any, *args: Any) -> tuple[int, str, str]:
+    """Run the ``uq`` command in-process: its exit code, stdout and stderr."""
+    from uqcore.cli import main
+
+    try:
+        main([str(a) for a in args])
+        rc = 0
+    except SystemExit as exc:
+        rc = int(exc.code or 0)
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
 def strip_timings(value: Any) -> Any:
     """``results.json`` without wall-clock numbers or executor settings."""
     if isinstance(value, dict):

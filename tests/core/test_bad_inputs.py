@@ -23,6 +23,7 @@ from pathlib import Path
 
 import pytest
 import typer
+from _core_helpers import run_uq
 
 from uqcore.cli import _guarded, main
 from uqcore.study.config import dumps_toml
@@ -419,13 +420,7 @@ def test_the_suite_has_at_least_150_cases_of_every_kind():
 
 
 def uq(capsys, args) -> tuple[int, str, str]:
-    try:
-        main([str(a) for a in args])
-        rc = 0
-    except SystemExit as exc:
-        rc = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return rc, out, err
+    return run_uq(capsys, *args)
 
 
 @pytest.fixture(scope="module")

@@ -16,8 +16,7 @@ import time
 from pathlib import Path
 
 import pytest
-
-from uqcore.cli import main
+from _core_helpers import run_uq
 
 HERE = Path(__file__).resolve().parent
 CLI = HERE / "_core_cli.py"
@@ -35,12 +34,8 @@ STEP = [
 
 
 def uq(capsys, *args) -> tuple[int, str]:
-    try:
-        main([str(a) for a in args])
-        rc = 0
-    except SystemExit as exc:
-        rc = int(exc.code or 0)
-    return rc, capsys.readouterr().err
+    rc, _, err = run_uq(capsys, *args)
+    return rc, err
 
 
 def one_line_error(capsys, *args) -> str:

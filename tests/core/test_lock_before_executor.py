@@ -10,9 +10,9 @@ from __future__ import annotations
 import os
 
 import pytest
+from _core_helpers import run_uq
 
 import uqcore.executors
-from uqcore.cli import main
 from uqcore.errors import UQInputError
 from uqcore.store import RunLock
 
@@ -28,12 +28,8 @@ STEP = [
 
 
 def uq(capsys, *args) -> tuple[int, str]:
-    try:
-        main([str(a) for a in args])
-        rc = 0
-    except SystemExit as exc:
-        rc = int(exc.code or 0)
-    return rc, capsys.readouterr().err
+    rc, _, err = run_uq(capsys, *args)
+    return rc, err
 
 
 @pytest.fixture

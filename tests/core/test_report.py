@@ -7,10 +7,9 @@ import re
 from pathlib import Path
 
 import pytest
-from _core_helpers import step_study
+from _core_helpers import run_uq, step_study
 from matplotlib.figure import Figure
 
-from uqcore.cli import main
 from uqcore.plotting import axis_label, method_styles, model_units, render_figures
 from uqcore.report import report_html
 from uqcore.study.config import parse_study
@@ -18,14 +17,8 @@ from uqcore.study.results import read_results
 from uqcore.study.runner import run_study
 
 
-def uq(capsys, *args):
-    try:
-        main([str(a) for a in args])
-        rc = 0
-    except SystemExit as exc:
-        rc = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return rc, out, err
+def uq(capsys, *args) -> tuple[int, str, str]:
+    return run_uq(capsys, *args)
 
 
 def two_methods(**changes):

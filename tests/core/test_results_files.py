@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from _core_helpers import step_study
+from _core_helpers import run_uq, step_study
 
 from uqcore.cli import main
 from uqcore.study.config import parse_study
@@ -314,13 +314,7 @@ CORPUS: dict[str, tuple[Any, str, str, str]] = {
 
 
 def uq(capsys, *args) -> tuple[int, str, str]:
-    try:
-        main([str(a) for a in args])
-        rc = 0
-    except SystemExit as exc:
-        rc = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return rc, out, err
+    return run_uq(capsys, *args)
 
 
 @pytest.fixture(scope="module")

@@ -12,9 +12,9 @@ import filecmp
 import shutil
 
 import pytest
+from _core_helpers import run_uq
 
 import uqcore.store
-from uqcore.cli import main
 
 STEP = [
     "--model", "core-step",
@@ -28,13 +28,7 @@ STEP = [
 
 
 def uq(capsys, *args) -> tuple[int, str, str]:
-    try:
-        main([str(a) for a in args])
-        rc = 0
-    except SystemExit as exc:
-        rc = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return rc, out, err
+    return run_uq(capsys, *args)
 
 
 def _upgrade(monkeypatch, version: str) -> None:

@@ -7,8 +7,7 @@ import re
 from pathlib import Path
 
 import pytest
-
-from uqcore.cli import main
+from _core_helpers import run_uq
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -24,14 +23,8 @@ STEP = [
 ]  # fmt: skip
 
 
-def uq(capsys, *args):
-    try:
-        main([str(a) for a in args])
-        rc = 0
-    except SystemExit as exc:
-        rc = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return rc, out, err
+def uq(capsys, *args) -> tuple[int, str, str]:
+    return run_uq(capsys, *args)
 
 
 def one_line_error(capsys, *args) -> str:
