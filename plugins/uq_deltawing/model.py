@@ -15,6 +15,8 @@ S_j dCp_j`` over the force points x_j (areas S_j).
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 from collections.abc import Mapping
 from functools import cached_property
@@ -36,7 +38,7 @@ from uq_deltawing.geometry import (
     DeltaWingGeometry,
 )
 from uqcore.errors import UQInputError
-from uqcore.model import InputSpec, Model, ModelOutputs, OutputSpec
+from uqcore.model import InputSpec, Model, ModelOutputs, OutputSpec, _json_default
 from uqcore.options import (
     DEFAULT_MAX_STEPS,
     as_bool,
@@ -74,6 +76,13 @@ MAX_PANELS = 200
 MAX_MODES = 100
 MAX_MESH = 200
 MAX_DT_FACTOR = 10.0
+
+#: Aerodynamics of the model: the exact vortex-lattice recursion, or its balanced
+#: reduction (:mod:`uq_deltawing.rom`, ``docs/rom.md``).
+AERO_MODELS = ("exact", "rom")
+#: States of the reduced aerodynamics when ``aero = "rom"`` and ``rom_states`` is not
+#: given (the smallest count meeting the accuracy criterion of ``docs/rom.md``).
+DEFAULT_ROM_STATES = 24
 
 #: Sea-level ISA air density (kg/m^3), ICAO Standard Atmosphere (Doc 7488); the Duke
 #: low-speed wind tunnel runs at ambient, near-sea-level conditions.
@@ -143,6 +152,14 @@ class DeltaWingModel(Model):
         Cycles compared, and the outputs are over.
     saturation_floor
         Settled (decayed) when a whole cycle stays below this ``|w_tip / h|``.
+    aero
+        ``"exact"`` (the vortex-lattice recursion, the default) or ``"rom"`` (its balanced
+        residualization with ``rom_states`` states, built once per lattice and mode set
+        and cached on disk; errors against exact in ``docs/rom.md``).
+    rom_states
+        States of the reduced aerodynamics (``aero = "rom"`` only), from 1 to the order
+        of the exact recursion; default 24. Counts above the numerical minimal order of the
+        recursion give that order.
     """
 
     name = "delta-wing"
@@ -193,6 +210,8 @@ class DeltaWingModel(Model):
         saturation_tol: float = 1e-4,
         saturation_cycles: int = 5,
         saturation_floor: float = 1e-4,
+        aero: str = "exact",
+        rom_states: int | None = None,
     ) -> None:
         o = "options."
         self.root_chord = as_float(root_chord, o + "root_chord", low=0.0, low_open=True)
@@ -239,6 +258,22 @@ class DeltaWingModel(Model):
         self.mesh = as_optional(mesh, as_int, o + "mesh", low=2, high=MAX_MESH)
         self.inplane = as_choice(inplane, o + "inplane", ("modes", "full"))
         self.kernel = as_choice(kernel, o + "kernel", coupled.KERNELS)
+        # the option ``aero`` is held as ``aero_kind``: ``self.aero`` is the recursion itself
+        self.aero_kind = as_choice(aero, o + "aero", AERO_MODELS)
+        if self.aero_kind == "exact" and rom_states is not None:
+            raise UQInputError(
+                o + "rom_states",
+                f"is only used with aero = 'rom', got {rom_states!r} with aero = 'exact'",
+                "set aero = 'rom' or drop rom_states",
+            )
+        self.rom_states: int | None = None
+        if self.aero_kind == "rom":
+            self.rom_states = as_int(
+                DEFAULT_ROM_STATES if rom_states is None else rom_states,
+                o + "rom_states",
+                low=1,
+                high=self.exact_order,
+            )
         self._validate()
 
     def _validate(self) -> None:
@@ -297,12 +332,44 @@ class DeltaWingModel(Model):
                 f"give max_sim_time >= {need:.3g} s (e.g. 60) or fewer saturation_cycles",
             )
 
-    _CACHED = ("geometry", "plate", "vlm", "aero", "structure", "linear")
+    _CACHED = ("geometry", "plate", "vlm", "exact_aero", "aero", "structure", "linear")
 
     def __getstate__(self) -> dict[str, Any]:
         """Options only: the precomputation is rebuilt lazily (modes from the disk cache),
         so a model ships to worker processes cheaply and without unpicklable FE objects."""
         return {k: v for k, v in self.__dict__.items() if k not in self._CACHED}
+
+    def get_options(self) -> dict[str, Any]:
+        """The constructor options (``aero`` is held as ``aero_kind``)."""
+        return {
+            name: self.aero_kind if name == "aero" else getattr(self, name)
+            for name in self.option_names()
+        }
+
+    def cache_key(self) -> str:
+        """:meth:`uqcore.model.Model.cache_key`, without ``aero`` and ``rom_states`` when
+        the aerodynamics is exact: evaluations stored before these options existed keep
+        their keys."""
+        opts = {k: v for k, v in self.get_options().items() if k not in self.non_result_options}
+        if self.aero_kind == "exact":
+            opts.pop("aero")
+            opts.pop("rom_states")
+        payload = {"model": f"{type(self).__module__}.{type(self).__qualname__}", "options": opts}
+        text = json.dumps(payload, sort_keys=True, default=_json_default)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    @property
+    def exact_order(self) -> int:
+        """States of the exact aerodynamic recursion: the ``1 + 2n`` previous inputs and
+        ``n_wake + 1`` shed trailing-edge rows (the upper bound of ``rom_states``)."""
+        from uq_deltawing.vlm import delta_wing_lattice
+        from uq_deltawing.wake import n_wake_rows
+
+        lat = delta_wing_lattice(self.root_chord, self.n_chordwise, self.n_spanwise)
+        n_wake = n_wake_rows(
+            self.wake_chords, lat.reference_chord, self.dt_factor * lat.root_panel_chord
+        )
+        return 1 + 2 * self.n_out_of_plane + (n_wake + 1) * lat.n_spanwise
 
     # -- precomputation (cached per instance; modes and influence matrices on disk) -------
     @cached_property
@@ -338,8 +405,9 @@ class DeltaWingModel(Model):
         return UnsteadyVLM(lattice, wake_chords=self.wake_chords, dt_factor=self.dt_factor)
 
     @cached_property
-    def aero(self) -> Any:
-        """Reduced aerodynamic recursion with the modal inputs and outputs."""
+    def exact_aero(self) -> Any:
+        """The exact aerodynamic recursion (:class:`uq_deltawing.vlm.AeroRecursion`) with
+        the modal inputs and outputs."""
         lat = self.vlm.lattice
         cx, cy = lat.collocation[:, 0], lat.collocation[:, 1]
         phi_c = self.plate.shapes(cx, cy)
@@ -349,6 +417,23 @@ class DeltaWingModel(Model):
         phi_f = self.plate.shapes(lat.force_points[:, 0], lat.force_points[:, 1])
         output_weights = phi_f * lat.panel_area[:, None]
         return self.vlm.reduced(input_angles, output_weights)
+
+    @cached_property
+    def aero(self) -> Any:
+        """The aerodynamics the march and the flutter analysis use: :attr:`exact_aero`, or
+        (``aero = "rom"``) its ``rom_states``-state balanced residualization
+        (:class:`uq_deltawing.rom.ReducedAero`; the balancing is cached on disk)."""
+        if self.aero_kind == "exact":
+            return self.exact_aero
+        from uq_deltawing import rom
+
+        try:
+            bal = rom.cached_balance(*self.exact_aero.dense())
+        except ValueError as exc:
+            raise UQInputError(
+                "options.aero", f"no reduced model of this lattice: {exc}", "use aero = 'exact'"
+            ) from None
+        return rom.reduce(bal, int(self.rom_states or DEFAULT_ROM_STATES), "residualize")
 
     @cached_property
     def structure(self) -> coupled.Structure:
