@@ -83,12 +83,16 @@ def with_reduction(model: DeltaWingModel, red: rom.ReducedAero) -> DeltaWingMode
     return m
 
 
-def convergence(fidelity: str, states: list[int]) -> dict[str, Any]:
+def convergence(fidelity: str, states: list[int], uncached: bool = False) -> dict[str, Any]:
     opts = FIDELITIES[fidelity]
     exact = DeltaWingModel(**opts)
-    rec = exact.exact_aero
+    exact.plate  # noqa: B018 - the modes first, outside the timings
     t0 = time.perf_counter()
-    bal = rom.cached_balance(*rec.dense())
+    rec = exact.exact_aero
+    system = rec.dense()
+    t_rec = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    bal = rom.balance(*system) if uncached else rom.cached_balance(*system)
     t_bal = time.perf_counter() - t0
     G = delay_line_response(rec, THETA)
     batch = samples(fidelity)
@@ -108,7 +112,9 @@ def convergence(fidelity: str, states: list[int]) -> dict[str, Any]:
     t_flutter = time.perf_counter() - t0
     print(
         f"\n## {fidelity} fidelity {opts or '(defaults)'}: exact order {rec.n_states}, "
-        f"balanced order {bal.order}, balancing {t_bal:.1f} s (0 when cached), "
+        f"spectral radius {rom.spectral_radius(system[0]):.4f}, balanced order {bal.order}; "
+        f"exact recursion {t_rec:.1f} s, balancing {t_bal:.1f} s "
+        f"({'computed' if uncached else 'from the cache when there'}), "
         f"{batch['velocity'].size} samples, exact march {t_march:.1f} s, "
         f"exact flutter {t_flutter:.1f} s",
         flush=True,
@@ -200,12 +206,15 @@ def main() -> None:
     ap.add_argument("--cost-states", type=int, default=None, help="k of the cost table")
     ap.add_argument("--batches", default="500,1", help="batch sizes of the cost table")
     ap.add_argument("--json", default=None, help="also write the numbers to this file")
+    ap.add_argument(
+        "--uncached", action="store_true", help="balance anew (time it) instead of the cache"
+    )
     args = ap.parse_args()
     fids = ["paper", "high"] if args.fidelity == "both" else [args.fidelity]
     states = [int(s) for s in args.states.split(",")]
     results: dict[str, Any] = {"convergence": [], "cost": []}
     for f in fids:
-        results["convergence"].append(convergence(f, states))
+        results["convergence"].append(convergence(f, states, args.uncached))
     from uq_deltawing.model import DEFAULT_ROM_STATES
 
     k = args.cost_states or DEFAULT_ROM_STATES
