@@ -7,6 +7,10 @@ vortex lattice (:mod:`uq_deltawing.vlm`) through the coupled time march
 E (Pa), ``velocity`` U (m/s). The paper's output is ``rms_tip``, the rms of the tip
 deflection over h during the last quarter of a 2 s simulation.
 
+The aerodynamics is the exact vortex-lattice recursion, or with ``aero = "rom"`` its
+balanced residualization with ``rom_states`` states (:mod:`uq_deltawing.rom`,
+``docs/rom.md``).
+
 Coupling (contract ``docs/dev/deltawing-interfaces.md``): the effective angle at the
 collocation points is ``[1 | -dphi/dx | -phi] @ [alpha, h qb, (h/U) qb']`` and the
 generalized force is ``f_o = 0.5 rho_air U^2 / (rho_plate h^2 c^2) * sum_j phi_o(x_j)
