@@ -196,3 +196,11 @@ def test_the_command_line_refuses_rom_states_with_exit_code_2(capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert "options.rom_states" in err and len(err.splitlines()) == 1
+
+
+def test_a_lattice_with_an_unstable_recursion_has_no_reduced_model(isolated_cache, monkeypatch):
+    monkeypatch.setattr(rom, "spectral_radius", lambda A: 1.5)  # no real lattice is unstable
+    model = DeltaWingModel(aero="rom", n_chordwise=3, n_spanwise=3)
+    with pytest.raises(UQInputError) as exc:
+        model.aero  # noqa: B018
+    assert exc.value.field == "options.aero" and "not stable" in str(exc.value)
