@@ -41,6 +41,7 @@ nav:
       - Overview: model.md
       - Structure: structure.md
       - Aerodynamics: aerodynamics.md
+      - Reduced-order aerodynamics: rom.md
       - Coupled model: coupled.md
   - Validation:
       - Overview: validation.md
