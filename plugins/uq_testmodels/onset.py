@@ -62,6 +62,7 @@ def _gauss_normal(lo_u: NDArray, hi_u: NDArray, n: int = N_QUAD) -> tuple[NDArra
     t, w = roots_legendre(n)
     lo_u, hi_u = np.asarray(lo_u, float)[:, None], np.asarray(hi_u, float)[:, None]
     u = lo_u + 0.5 * (t + 1.0) * (hi_u - lo_u)
+    u = np.clip(u, np.nextafter(0.0, 1.0), np.nextafter(1.0, 0.0))  # rounding: no inf node
     return stats.norm.ppf(u), 0.5 * w * (hi_u - lo_u)
 
 
@@ -208,7 +209,8 @@ class OnsetModel(Model):
     def _expect_x1(self, f, mu1: float, s1: float, breaks: list[float]) -> float:
         """``E[f(x1)]`` for ``x1 ~ N(mu1, s1)``, ``f`` smooth between ``breaks``."""
         u = np.concatenate([[0.0], np.sort(stats.norm.cdf((np.asarray(breaks) - mu1) / s1)), [1]])
-        z, w = _gauss_normal(u[:-1], u[1:])
+        keep = u[1:] > u[:-1]  # a break beyond the tails (cdf 0 or 1): no piece, no inf node
+        z, w = _gauss_normal(u[:-1][keep], u[1:][keep])
         return float(np.sum(w * f(mu1 + s1 * z)))
 
     def exceedance(self, level: float, random: Sequence[RandomParameter]) -> float:

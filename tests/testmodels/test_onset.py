@@ -93,3 +93,12 @@ def test_exact_statistics_need_normal_inputs():
     model = uqcore.load_model("curved-boundary")
     with pytest.raises(UQInputError, match="^random: "):
         model.exceedance(0.5, [RandomParameter("x1", "uniform", {"lower": 0, "upper": 2})])
+
+
+def test_a_boundary_beyond_the_tails_leaves_the_statistics_finite():
+    # the jump's boundary 60 standard deviations below the mean: every input is past it,
+    # so y = 1 + m / 2 with m = 10 (x1 - 1) + 60 and E[y] = 31 exactly
+    model = uqcore.load_model("subcritical-onset", offset=-60.0)
+    random = _normal_inputs(model)
+    assert model.mean(random) == pytest.approx(31.0, rel=1e-12)
+    assert model.exceedance(0.5, random) == pytest.approx(1.0, abs=1e-12)
