@@ -19,12 +19,16 @@ on ``--mc`` Monte Carlo samples (the same samples are the candidates), and the c
 and mean width of the surrogate's 95% interval (``statistic_intervals``) for P_exact.
 
 Run:  python examples/benchmarks/bench_adaptive_analytic.py [--designs 20] [--mc 40000]
-      [--models subcritical-onset ...]
+      [--models subcritical-onset ...] [--methods LABEL-SUBSTRING ...] [--cache DIR]
+
+``--cache DIR`` keeps each final design (X, y) in ``DIR`` and reuses it on the next run:
+valid only while ``suggest`` is unchanged (use it to remeasure ``statistic_intervals``).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import time
 import warnings
 
@@ -131,7 +135,7 @@ def lhs(d: int, n: int, seed: int) -> np.ndarray:
     return MEAN + STD * stats.norm.ppf(qmc.LatinHypercube(d=d, seed=seed).random(n))
 
 
-def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive):
+def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, cache=None):
     """Fit on one design (fixed or sequential); the errors and intervals of P(y > L)."""
     d = model.dim
 
@@ -139,7 +143,31 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive):
         return model.evaluate({f"x{i + 1}": X[:, i] for i in range(d)})["y"]
 
     s = uqcore.load_surrogate(surrogate, **params)
-    if adaptive:
+    key = repr(
+        (
+            model.name,
+            getattr(model, "onset", ""),
+            surrogate,
+            sorted(params.items()),
+            budget,
+            tuple(levels),
+            seed,
+            len(X_mc),
+            adaptive,
+        )
+    )
+    path = None
+    if cache is not None and adaptive:
+        path = f"{cache}/{hashlib.sha1(key.encode()).hexdigest()[:16]}.npz"
+        try:
+            saved = np.load(path)
+            X, y = saved["X"], saved["y"]
+            adaptive = None  # the design is known
+        except OSError:
+            pass
+    if adaptive is None:
+        pass
+    elif adaptive:
         n0 = 4 if d == 1 else (d + 1) * (d + 2)  # two quadratics' coefficients
         X = lhs(d, n0, seed)
         y = full(X)
@@ -147,6 +175,8 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive):
             idx = s.suggest(X, y, X_mc, 1, levels=levels)
             X = np.vstack([X, X_mc[idx]])
             y = np.concatenate([y, full(X_mc[idx])])
+        if path is not None:
+            np.savez(path, X=X, y=y)
     else:
         X = lhs(d, budget, seed)
         y = full(X)
@@ -160,7 +190,13 @@ def main() -> None:
     ap.add_argument("--designs", type=int, default=20)
     ap.add_argument("--mc", type=int, default=40_000)
     ap.add_argument("--models", nargs="*", default=list(CASES))
+    ap.add_argument("--methods", nargs="*", default=None, help="label substrings to run")
+    ap.add_argument("--cache", default=None, help="directory of saved adaptive designs")
     args = ap.parse_args()
+    if args.cache:
+        import os
+
+        os.makedirs(args.cache, exist_ok=True)
     warnings.simplefilter("ignore")
     print(
         "| model (budget) | surrogate | design | median err | p90 err | coverage | "
@@ -177,12 +213,14 @@ def main() -> None:
         exact = [model.exceedance(L, random) for L in levels]
         X_mc = MEAN + STD * np.random.default_rng(12345).standard_normal((args.mc, model.dim))
         for label, surrogate, params in methods:
+            if args.methods and not any(m in label for m in args.methods):
+                continue
             for adaptive in (False, True):
                 errors, covered, widths = [], [], []
                 t0 = time.perf_counter()
                 for seed in range(args.designs):
                     _, results = run_design(
-                        model, surrogate, params, budget, levels, seed, X_mc, adaptive
+                        model, surrogate, params, budget, levels, seed, X_mc, adaptive, args.cache
                     )
                     for p_exact, (p, (lo, hi)) in zip(exact, results):
                         errors.append(abs(p - p_exact))

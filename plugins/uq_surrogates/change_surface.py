@@ -42,6 +42,7 @@ from uq_surrogates.regions import (
     TwoRegionSurrogate,
     check_boundary_estimate,
     check_region2_model,
+    committee_votes,
     fallback_degree,
     region2_squared,
 )
@@ -194,30 +195,26 @@ class ChangeSurface(TwoRegionSurrogate):
         with the fitted boundary, on the region of each candidate; the doubt is
         ``2 min(q, 1 - q)`` for the fraction ``q`` voting region 2 (1: an even split).
         """
-        from sklearn.linear_model import LogisticRegression
-
-        def features(V):
-            if self.boundary == "power-law":
-                return V
-            return (polynomial_features(V, self.powers_)[:, 1:] - self.fcenter_) / self.fscale_
-
-        F, Fc = features(self._coords(X)), features(self._coords(C))
-        region2 = y > self.threshold_
-        rng = np.random.default_rng(0)
-        votes = self._boundary_side(C).astype(float)
-        voters = 1
-        for _ in range(24):
-            idx = rng.integers(0, len(y), len(y))
-            if region2[idx].all() or not region2[idx].any():
-                continue
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                clf = LogisticRegression(C=float(self.C), max_iter=10_000)
-                clf.fit(F[idx], region2[idx])
-            votes += clf.decision_function(Fc) > 0
-            voters += 1
-        q = votes / voters
+        F, Fc = self._committee_features(X), self._committee_features(C)
+        votes = committee_votes(F, y > self.threshold_, Fc, float(self.C))
+        q = (self._boundary_side(C) + votes.sum(axis=0)) / (1 + len(votes))
         return np.maximum(2 * np.minimum(q, 1 - q), in_gap.astype(float))
+
+    def _interval_committee(self, X, y, X_mc) -> NDArray[np.bool_]:
+        """The committee of :meth:`_boundary_doubt` for a classifier boundary (of degree
+        2 or more); for the power law (a hyperplane in log coordinates, which cannot see
+        its own curvature error) the base class's degree-2 committee."""
+        if self.boundary == "power-law" or int(self.classifier_degree) < 2:
+            return super()._interval_committee(X, y, X_mc)
+        F, Fc = self._committee_features(X), self._committee_features(X_mc)
+        return committee_votes(F, y > self.threshold_, Fc, float(self.C))
+
+    def _committee_features(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The boundary's own features: ``V`` (power law) or its polynomial features."""
+        V = self._coords(X)
+        if self.boundary == "power-law":
+            return V
+        return (polynomial_features(V, self.powers_)[:, 1:] - self.fcenter_) / self.fscale_
 
     def _anchor_set(
         self, X: NDArray[np.float64], region2: NDArray[np.bool_]

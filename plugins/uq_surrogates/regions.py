@@ -30,6 +30,36 @@ from uqcore.surrogate_error import jackknife_variance
 GAP_TOLERANCE = 0.002  # boundary band probability below which suggest stops bisecting
 LEVEL_SPACING = 0.25  # standardized distance that keeps level-crossing picks apart
 FILL_BELOW = 0.1  # band probability below which a short region is filled first
+COMMITTEE = 24  # bootstrap refits of the boundary's classifier (suggest, intervals)
+
+
+def committee_votes(
+    F: NDArray[np.float64],
+    region2: NDArray[np.bool_],
+    Fc: NDArray[np.float64],
+    C: float,
+    size: int = COMMITTEE,
+) -> NDArray[np.bool_]:
+    """Region-2 votes on the rows of ``Fc`` of logistic classifiers on bootstrap resamples.
+
+    Each of ``size`` resamples (seeded, so the votes are deterministic) of the training
+    features ``F`` and classes ``region2`` refits ``LogisticRegression(C)``; a resample
+    with one class only is skipped. Returns a (members, len(Fc)) boolean array.
+    """
+    from sklearn.linear_model import LogisticRegression
+
+    rng = np.random.default_rng(0)
+    votes = []
+    for _ in range(size):
+        idx = rng.integers(0, len(region2), len(region2))
+        if region2[idx].all() or not region2[idx].any():
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            clf = LogisticRegression(C=float(C), max_iter=10_000)
+            clf.fit(F[idx], region2[idx])
+        votes.append(clf.decision_function(Fc) > 0)
+    return np.array(votes, dtype=bool).reshape(len(votes), len(Fc))
 
 
 def _complete(
@@ -475,6 +505,33 @@ class TwoRegionSurrogate(Surrogate):
         (its level is the only freedom of a change line). See ChangeSurface's override."""
         return in_gap.astype(float)
 
+    def _interval_committee(
+        self, X: NDArray[np.float64], y: NDArray[np.float64], X_mc: NDArray[np.float64]
+    ) -> NDArray[np.bool_]:
+        """Region-2 votes on ``X_mc`` of boundaries the data also allow (members, n).
+
+        None in 1-D, where the gap is all the freedom a change point has. In n-D
+        :func:`committee_votes` of logistic classifiers on the degree-2 polynomial
+        features of the standardized (log-)inputs: a boundary family that can bend, so
+        that the committee's spread shows where a boundary of fixed shape (the change
+        line) is wrong.
+        """
+        if X.shape[1] == 1:
+            return np.zeros((0, len(X_mc)), dtype=bool)
+        log = bool((X > 0).all() and (X_mc > 0).all())
+        U, Uc = (np.log(X), np.log(X_mc)) if log else (X, X_mc)
+        center, scale = U.mean(axis=0), U.std(axis=0)
+        scale = np.where(scale > 0, scale, 1.0)
+        powers = monomial_powers(X.shape[1], 2)
+        F = polynomial_features((U - center) / scale, powers)[:, 1:]
+        Fc = polynomial_features((Uc - center) / scale, powers)[:, 1:]
+        fcenter, fscale = F.mean(axis=0), F.std(axis=0)
+        fscale = np.where(fscale > 0, fscale, 1.0)
+        C = float(getattr(self, "C", 1e4))
+        return committee_votes(
+            (F - fcenter) / fscale, y > self.threshold_, (Fc - fcenter) / fscale, C
+        )
+
     def _suggest_unfitted(self, X, y, C, n) -> NDArray[np.int64]:
         """Too few runs to fit: in 1-D bisect the gap between the threshold classes, else
         (or with one class only) fill space."""
@@ -546,10 +603,15 @@ class TwoRegionSurrogate(Surrogate):
         """Intervals from the boundary's plausible range and the regional fits' jackknife.
 
         The boundary level moves over the gap between the nearest region-1 and region-2
-        training points (its direction fixed); the range of each statistic over those
-        boundaries is widened by ``z`` times the root of the jackknife variance of the
-        regional fits (leave-one-out, boundary fixed, summed over the regions) plus the
-        Monte Carlo variance of ``X_mc``. See :meth:`Surrogate.statistic_intervals`.
+        training points (its direction fixed). In n-D the boundary's direction and shape
+        are uncertain too: where a committee of bootstrap classifiers
+        (:meth:`_interval_committee`) and the fitted boundary do not all agree on a Monte
+        Carlo point's region, the point may take either regional fit, and the statistics
+        with the lower and with the higher of the two there join the range (for the std,
+        which is not monotone in the prediction, the members' own values). The range is
+        widened by ``z`` times the root of the jackknife variance of the regional fits
+        (leave-one-out, boundary fixed, summed over the regions) plus the Monte Carlo
+        variance of ``X_mc``. See :meth:`Surrogate.statistic_intervals`.
         """
         from uqcore import surrogate_error as se
 
@@ -572,6 +634,20 @@ class TwoRegionSurrogate(Surrogate):
             g = list(f)
             g[k] = model.predict(X_mc)
             replicates[k].append(se.statistics_vector(np.where(s > 0, g[1], g[0]), levels))
+        # the boundary's direction and shape: where a committee of bootstrap classifiers
+        # is not unanimous (with the fitted boundary) the region may go either way
+        votes = self._interval_committee(X, y, X_mc)
+        disputed = (votes != (s > 0)).any(axis=0) if len(votes) else np.zeros(len(s), bool)
+        if disputed.any():
+            fitted = np.where(s > 0, f[1], f[0])
+            low = np.where(disputed, np.minimum(f[0], f[1]), fitted)
+            high = np.where(disputed, np.maximum(f[0], f[1]), fitted)
+            ends = np.array([se.statistics_vector(low, levels), se.statistics_vector(high, levels)])
+            # the mean and P(y > L) are monotone in the prediction, the std is not: for it
+            # the committee members' own values
+            members = [se.statistics_vector(np.where(v, f[1], f[0]), levels) for v in votes]
+            ends[:, 1] = [min(m[1] for m in members), max(m[1] for m in members)]
+            moved = np.vstack([moved, ends])
         var = se.monte_carlo_sd(np.where(s > 0, f[1], f[0]), levels) ** 2
         regional = self._regional_training(X, y)
         for k, reps in replicates.items():

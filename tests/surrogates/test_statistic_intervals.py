@@ -93,3 +93,48 @@ def test_bad_confidence(confidence):
     s = uqcore.load_surrogate("quadratic").fit(X, X[:, 0])
     with pytest.raises(UQInputError, match="^confidence: "):
         s.statistic_intervals(X, X[:, 0], X_MC, [0.5], confidence=confidence)
+
+
+def test_two_dimensional_intervals_know_the_boundary_shape():
+    # the change line cannot follow the parabola of curved-boundary (errors ~0.1): an
+    # interval that only moves the line's level covered P in 3 of these 10 cases; with
+    # the points a committee of bootstrap classifiers disputes in either region it covers
+    model = uqcore.load_model("curved-boundary")
+    random = [RandomParameter(n, "normal", {"mean": 1.0, "std": 0.1}) for n in ("x1", "x2")]
+    levels = (0.5, 1.25)
+    exact = [model.exceedance(L, random) for L in levels]
+    X_mc = 1 + 0.1 * np.random.default_rng(3).standard_normal((10000, 2))
+    covered, errors = [], []
+    for seed in range(5):
+        X = _lhs(2, 15, seed)
+        y = model.evaluate({"x1": X[:, 0], "x2": X[:, 1]})["y"]
+        s = uqcore.load_surrogate("two-region-quadratic").fit(X, y)
+        report = s.statistic_intervals(X, y, X_mc, levels)
+        for p, item in zip(exact, report["exceedance"]):
+            lo, hi = item["interval"]
+            covered.append(lo <= p <= hi)
+            errors.append(abs(item["estimate"] - p))
+        lo, hi = report["mean"]["interval"]
+        assert lo <= report["mean"]["estimate"] <= hi
+    assert np.mean(covered) >= 0.9, (np.mean(covered), np.round(errors, 3))
+
+
+def test_committee_votes_are_deterministic_bootstrap_classifiers():
+    from uq_surrogates.regions import committee_votes
+
+    rng = np.random.default_rng(0)
+    F = rng.standard_normal((30, 2))
+    region2 = F[:, 0] + 0.3 * F[:, 1] > 0
+    Fc = rng.standard_normal((500, 2))
+    votes = committee_votes(F, region2, Fc, 1e4)
+    assert votes.shape == (24, 500) and votes.dtype == bool
+    np.testing.assert_array_equal(votes, committee_votes(F, region2, Fc, 1e4))
+    # the majority is right far from the boundary, the members disagree near it
+    score = Fc[:, 0] + 0.3 * Fc[:, 1]
+    far, near = np.abs(score) > 1.0, np.abs(score) < 0.1
+    assert ((votes[:, far].mean(axis=0) > 0.5) == (score[far] > 0)).all()
+    q = votes[:, near].mean(axis=0)
+    assert np.mean((q > 0) & (q < 1)) > 0.5
+    # a resample holding one class only is skipped: three points, one in region 2
+    few = committee_votes(F[:3], np.array([True, False, False]), Fc, 1e4)
+    assert 0 < len(few) < 24
