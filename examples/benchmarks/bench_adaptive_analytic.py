@@ -20,6 +20,7 @@ and mean width of the surrogate's 95% interval (``statistic_intervals``) for P_e
 
 Run:  python examples/benchmarks/bench_adaptive_analytic.py [--designs 20] [--mc 40000]
       [--models subcritical-onset ...] [--methods LABEL-SUBSTRING ...] [--cache DIR]
+      [--only LHS|adaptive]
 
 ``--cache DIR`` keeps each final design (X, y) in ``DIR`` and reuses it on the next run:
 valid only while ``suggest`` is unchanged (use it to remeasure ``statistic_intervals``).
@@ -192,6 +193,7 @@ def main() -> None:
     ap.add_argument("--models", nargs="*", default=list(CASES))
     ap.add_argument("--methods", nargs="*", default=None, help="label substrings to run")
     ap.add_argument("--cache", default=None, help="directory of saved adaptive designs")
+    ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
     args = ap.parse_args()
     if args.cache:
         import os
@@ -216,6 +218,8 @@ def main() -> None:
             if args.methods and not any(m in label for m in args.methods):
                 continue
             for adaptive in (False, True):
+                if args.only and args.only != ("adaptive" if adaptive else "LHS"):
+                    continue
                 errors, covered, widths = [], [], []
                 t0 = time.perf_counter()
                 for seed in range(args.designs):
