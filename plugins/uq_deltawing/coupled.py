@@ -43,14 +43,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from uq_deltawing import scalar_kernel, simd_kernel
-from uq_deltawing.aero_step import NullAero, StepAero, step_form
+from uq_deltawing import loop_kernel, scalar_kernel, simd_kernel
+from uq_deltawing.aero_step import DelayLineAero, NullAero, StepAero, step_form
 from uq_deltawing.kernel_common import TILE, Coupling, Samples, Window
 from uqcore.errors import UQInputError
 
 __all__ = [
     "DIVERGENCE_LIMIT",
     "KERNELS",
+    "LOOPS",
     "OMEGA_DT_MAX",
     "MarchResult",
     "NullAero",
@@ -193,6 +194,35 @@ def _time_loop(
 #: reference, the same results to round-off).
 KERNELS = ("simd", "scalar")
 
+#: Time loops of the SIMD kernel: ``"compiled"`` (:mod:`uq_deltawing.loop_kernel`, one
+#: compiled call per chunk; the default) and ``"python"`` (:func:`_time_loop`, a Python
+#: loop over the steps with one BLAS product per tile and one kernel call per step; the
+#: path before, kept for the side-by-side benchmark). The scalar kernel always runs in
+#: the Python loop.
+LOOPS = ("compiled", "python")
+
+#: The loop :func:`march` uses when its ``loop`` argument is ``None``.
+DEFAULT_LOOP = "compiled"
+
+
+def _compiled_loop(sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win: Window) -> int:
+    """Run :func:`uq_deltawing.loop_kernel.march_chunk` on a chunk prepared for the SIMD
+    kernel; returns the most subiterations used."""
+    n_blk = sa.L if isinstance(sa, DelayLineAero) else 1  # dense: one block, the state
+    # the whole step in one product: with the window H_k and the input u_k,
+    #   new_k = MT_new H_k + Bn u_k,
+    #   y_free_{k+1} + D_alpha alpha = (MT_y + Cy MT_new) H_k + (Cy Bn + Cu) u_k + D_alpha alpha
+    # (u_k[0] = alpha, so the D_alpha term joins the alpha column)
+    pn = sa.p_new
+    M_new, M_y = sa.MT[:pn], sa.MT[pn:]
+    u_y = sa.Cy @ sa.Bn + sa.Cu
+    u_y[:, 0] += sa.D[:, 0]
+    MT = np.ascontiguousarray(
+        np.block([[M_new, sa.Bn], [M_y + sa.Cy @ M_new, u_y]])
+    )
+    zh, fh = state[0], state[1]
+    return int(loop_kernel.march_chunk(MT, int(pn), int(n_blk), zh[0], fh[0], smp, cpl, win))
+
 
 def march(
     structure: Structure,
@@ -221,6 +251,7 @@ def march(
     saturation_tol: float = 1.0e-4,
     saturation_cycles: int = 5,
     saturation_floor: float = 1.0e-4,
+    loop: str | None = None,
 ) -> MarchResult:
     """March a batch of coupled samples for ``sim_time`` seconds.
 
@@ -275,6 +306,10 @@ def march(
         Its outputs are then over those last ``saturation_cycles`` cycles (from maximum
         to maximum, trapezoids); a sample that never settles keeps the fixed-time
         outputs of the cap. A settled sample takes no further step.
+    loop
+        Time loop of the SIMD kernel: ``"compiled"`` (one compiled call per chunk) or
+        ``"python"`` (one product and kernel call per step, the former path); ``None``
+        (default) takes :data:`DEFAULT_LOOP`. They agree to round-off.
 
     Returns
     -------
@@ -290,14 +325,18 @@ def march(
         max_subiterations=max_subiterations, divergence_limit=divergence_limit,
         record=record, omega_dt_max=omega_dt_max, kernel=kernel, saturate=bool(saturate),
         saturation_tol=float(saturation_tol), saturation_cycles=int(saturation_cycles),
-        saturation_floor=float(saturation_floor),
+        saturation_floor=float(saturation_floor), loop=DEFAULT_LOOP if loop is None else loop,
     )  # fmt: skip
+    if kw["loop"] not in LOOPS:
+        raise UQInputError("loop", f"unknown time loop {loop!r}", f"use one of {', '.join(LOOPS)}")
     if kernel not in KERNELS:
         raise UQInputError(
             "options.kernel", f"unknown kernel {kernel!r}", f"use one of {', '.join(KERNELS)}"
         )
     s_all = np.atleast_1d(np.asarray(scale, dtype=float))
     b_all = s_all.shape[0]
+    if kernel == "simd" and kw["loop"] == "compiled":
+        blas_threads = None  # no BLAS call in the march (and limiting it costs ~3 ms)
     with _blas_threads(blas_threads):
         if b_all <= chunk_size:
             return _march_chunk(
@@ -393,6 +432,7 @@ def _march_chunk(
     saturation_tol: float = 1.0e-4,
     saturation_cycles: int = 5,
     saturation_floor: float = 1.0e-4,
+    loop: str = "compiled",
 ) -> MarchResult:
     """:func:`march` for one chunk of samples.
 
@@ -441,7 +481,8 @@ def _march_chunk(
         z[:b_real, n:] = np.asarray(qd0, dtype=float)
     z = z[order]
 
-    sa = step_form(aero, b // TILE)
+    compiled = kernel == "simd" and loop == "compiled"
+    sa = step_form(aero, 0 if compiled else b // TILE)  # the compiled loop has its own
     alpha = float(angle_of_attack)
     n_max_steps = int(steps[0]) if b else 0
 
@@ -520,7 +561,10 @@ def _march_chunk(
         )
     else:  # (sample, component) layout, ring buffer over structural steps
         state = (zh, fh, p_prev, c_prev)
-    max_sub = _time_loop(kernel, sa, n_max_steps, state, smp, cpl, win)
+    if compiled:
+        max_sub = _compiled_loop(sa, state, smp, cpl, win)
+    else:
+        max_sub = _time_loop(kernel, sa, n_max_steps, state, smp, cpl, win)
 
     with np.errstate(invalid="ignore", divide="ignore"):
         rms = np.sqrt(sum2 / np.maximum(count, 1.0))

@@ -111,31 +111,40 @@ def end_of_step(k, nb, z, smp, cpl, win, diverged):
     final state, the window statistics of the tip and the history are updated. Called
     once per step with all samples: a call per sample would cost more than the work.
     """
+    end_of_tile(k, 0, nb, z, smp, cpl, win, diverged)
+
+
+@numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
+def end_of_tile(k, lo, nl, z, smp, cpl, win, diverged):
+    """:func:`end_of_step` for the samples ``lo .. lo + nl - 1``, whose states are the
+    columns ``0 .. nl - 1`` of ``z``; ``diverged`` is indexed like those columns. Inlined
+    (a call would reference-count every array of ``smp``, ``cpl`` and ``win``)."""
     n = z.shape[0] // 2
     dt, tip_shape = smp.dt, cpl.tip_shape
-    for b in range(nb):
-        diverged[b] = False
+    for c in range(nl):
+        b = lo + c
+        diverged[c] = False
         if win.failed[b] or smp.n_steps[b] <= k:  # failed, or settled and stopped
             continue
         amp = 0.0
         for i in range(n):
-            a = abs(z[i, b])
+            a = abs(z[i, c])
             if not a <= amp:
                 amp = a
         t = (k + 1) * dt[b]
         if not amp <= cpl.limit:
             win.failed[b] = True
             win.fail_t[b] = t
-            diverged[b] = True
+            diverged[c] = True
             continue
         if smp.n_steps[b] == k + 1:
             for i in range(2 * n):
-                win.z_end[b, i] = z[i, b]
+                win.z_end[b, i] = z[i, c]
         tip = 0.0
         vtip = 0.0
         for i in range(n):
-            tip += tip_shape[i] * z[i, b]
-            vtip += tip_shape[i] * z[n + i, b]
+            tip += tip_shape[i] * z[i, c]
+            vtip += tip_shape[i] * z[n + i, c]
         if t >= cpl.t_start:
             win.sum2[b] += tip * tip
             win.count[b] += 1.0
@@ -149,17 +158,17 @@ def end_of_step(k, nb, z, smp, cpl, win, diverged):
                 win.last_max[b] = tc
                 win.n_max[b] += 1
         if cpl.saturate:
-            _track_cycles(k, b, t, dt[b], tip, vtip, z, smp, cpl, win)
+            _track_cycles(k, b, c, t, dt[b], tip, vtip, z, smp, cpl, win)
         win.prev_v[b] = vtip
         if cpl.record:
             for i in range(n):
-                win.q_hist[k + 1, b, i] = z[i, b]
+                win.q_hist[k + 1, b, i] = z[i, c]
             win.tip_hist[k + 1, b] = tip
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _track_cycles(k, b, t, dt, tip, vtip, z, smp, cpl, win):
-    """Saturation test of sample b at the end of step k (time ``t``).
+def _track_cycles(k, b, c, t, dt, tip, vtip, z, smp, cpl, win):
+    """Saturation test of sample b (column c of ``z``) at the end of step k (time ``t``).
 
     A cycle runs from one tip maximum to the next. At a maximum (the tip velocity turns
     from positive to non-positive within the step, at the linearly interpolated fraction
@@ -219,7 +228,7 @@ def _track_cycles(k, b, t, dt, tip, vtip, z, smp, cpl, win):
                 win.sat_freq[b] = nc / span
                 smp.n_steps[b] = k + 1
                 for i in range(z.shape[0]):
-                    win.z_end[b, i] = z[i, b]
+                    win.z_end[b, i] = z[i, c]
         return
     else:
         win.cyc_int[b] += 0.5 * (y0 * y0 + tip * tip) * dt

@@ -1,0 +1,430 @@
+"""The whole time loop of the coupled march in one compiled call per chunk.
+
+The default path of :func:`uq_deltawing.coupled.march` (``loop = "compiled"``). It does,
+per tile of up to :data:`TILE` samples and for every aerodynamic step of the tile, what
+the Python step loop of :func:`uq_deltawing.coupled._time_loop` does per step for the
+whole chunk: the aerodynamic product, the input and the new history entry, the structural
+substeps of :mod:`uq_deltawing.simd_kernel` (the same formulas, the same masks), the
+end-of-step bookkeeping (:func:`uq_deltawing.kernel_common.end_of_tile`, including the
+saturation test), the commit of the new history entry and the clearing of a sample that
+diverged. A tile's whole state, its wake history included, stays in tile-local arrays
+(in cache) for all its steps: nothing is gathered or scattered per step.
+
+The work scales with the live samples of a tile, not with the tile: every loop over
+samples runs over the ``W`` live samples rounded up to an even number (the product takes
+samples in pairs), so a single realization costs two lanes, not 64. A sample's
+arithmetic is still independent of the others: the product sums each sample's dot
+products in one fixed order (the same compiled loop for every pair of samples, no
+cross-sample reassociation), and every other operation is lane-wise with selects; the
+rounding of a lane does not depend on whether it falls in the vectorized body of a loop
+or its scalar remainder (tested: a sample alone and in batches of 7, 64 and 150 gives the
+same bits).
+
+The aerodynamic history of a tile is sample-major, ``H (TILE, 2 n_blk p_new)``: each
+sample's ring buffer of ``n_blk`` blocks of ``p_new`` entries, held twice (blocks ``pos``
+and ``pos + n_blk``) so that the window of the product is one contiguous run. The delay
+line of the vortex lattice has ``n_blk = L`` blocks of the ``ns`` shed circulations; a
+dense recursion ``(A, B, C, D)`` has one block, its state ``x``.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
+from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_tile
+
+
+@numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
+def _deriv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W):
+    """:func:`uq_deltawing.simd_kernel._deriv` for samples 0..W-1, inlined (a call would
+    reference-count its fourteen array arguments, which costs more than a small tile's
+    arithmetic)."""
+    n = kl.shape[0]
+    for o in range(n):
+        for b in range(W):
+            force[o, b] = 0.0
+            tmp[o, b] = 0.0
+        for i in range(n):
+            dq = Dq[o, i]
+            dv = Dv[o, i]
+            for b in range(W):
+                force[o, b] += dq * z[i, b]
+                tmp[o, b] += dv * z[n + i, b]
+        for b in range(W):
+            g_y = f0[o, b] + gh[b] * force[o, b] + ghU[b] * tmp[o, b]
+            force[o, b] = g_y
+            f[n + o, b] = g_y - cl[o, b] * z[n + o, b] - kl[o, b] * z[o, b]
+        for b in range(W):
+            f[o, b] = z[n + o, b]
+    mono = tmp[0]  # free again: each cubic monomial once, then its n contributions
+    for mm in range(tri.shape[0]):
+        t0, t1, t2 = tri[mm, 0], tri[mm, 1], tri[mm, 2]
+        for b in range(W):
+            mono[b] = s2[b] * z[t0, b] * z[t1, b] * z[t2, b]
+        for o in range(n):
+            c = coef[mm, o]
+            for b in range(W):
+                f[n + o, b] -= c * mono[b]
+
+
+@numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
+def _shift(dst, src, act, W):
+    """``dst = src`` for the active samples 0..W-1."""
+    for i in range(dst.shape[0]):
+        for b in range(W):
+            dst[i, b] = src[i, b] if act[b] else dst[i, b]
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
+def product(MT, H, w0, p, W, P):
+    """``P[o, l] = sum_{j<p} MT[o, j] H[l, w0 + j] + sum_{j<m} MT[o, p + j] H[l, 2p + j]``
+    (the wake window, then the input ``u`` stored after the ring buffer) for the samples
+    ``l < W`` (W even).
+
+    Four rows by two samples at a time (eight sums in registers), the rows past the last
+    multiple of four one at a time (two sums). Each sum runs over j in one fixed order
+    (the compiler vectorizes over j and may reassociate, but the code and the trip count
+    are the same for every pair of samples), so a sample's value does not depend on the
+    others or on W.
+    """
+    R = MT.shape[0]
+    m = MT.shape[1] - p
+    R4 = R - R % 4
+    for o in range(0, R4, 4):
+        M0 = MT[o]
+        M1 = MT[o + 1]
+        M2 = MT[o + 2]
+        M3 = MT[o + 3]
+        for l in range(0, W, 2):
+            H0 = H[l, w0 : w0 + p]  # views indexed from 0: no wraparound test per load
+            H1 = H[l + 1, w0 : w0 + p]
+            V0 = H[l, 2 * p :]
+            V1 = H[l + 1, 2 * p :]
+            a0 = 0.0
+            a1 = 0.0
+            a2 = 0.0
+            a3 = 0.0
+            b0 = 0.0
+            b1 = 0.0
+            b2 = 0.0
+            b3 = 0.0
+            for j in range(p):
+                h0 = H0[j]
+                h1 = H1[j]
+                m0 = M0[j]
+                m1 = M1[j]
+                m2 = M2[j]
+                m3 = M3[j]
+                a0 += m0 * h0
+                a1 += m1 * h0
+                a2 += m2 * h0
+                a3 += m3 * h0
+                b0 += m0 * h1
+                b1 += m1 * h1
+                b2 += m2 * h1
+                b3 += m3 * h1
+            for j in range(m):
+                h0 = V0[j]
+                h1 = V1[j]
+                m0 = M0[p + j]
+                m1 = M1[p + j]
+                m2 = M2[p + j]
+                m3 = M3[p + j]
+                a0 += m0 * h0
+                a1 += m1 * h0
+                a2 += m2 * h0
+                a3 += m3 * h0
+                b0 += m0 * h1
+                b1 += m1 * h1
+                b2 += m2 * h1
+                b3 += m3 * h1
+            P[o, l] = a0
+            P[o + 1, l] = a1
+            P[o + 2, l] = a2
+            P[o + 3, l] = a3
+            P[o, l + 1] = b0
+            P[o + 1, l + 1] = b1
+            P[o + 2, l + 1] = b2
+            P[o + 3, l + 1] = b3
+    for o in range(R4, R):
+        M0 = MT[o]
+        for l in range(0, W, 2):
+            H0 = H[l, w0 : w0 + p]
+            H1 = H[l + 1, w0 : w0 + p]
+            a0 = 0.0
+            b0 = 0.0
+            for j in range(p):
+                m0 = M0[j]
+                a0 += m0 * H0[j]
+                b0 += m0 * H1[j]
+            V0 = H[l, 2 * p :]
+            V1 = H[l + 1, 2 * p :]
+            for j in range(m):
+                m0 = M0[p + j]
+                a0 += m0 * V0[j]
+                b0 += m0 * V1[j]
+            P[o, l] = a0
+            P[o, l + 1] = b0
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
+def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
+    """March every sample of a chunk to its last step; returns the most subiterations used.
+
+    ``MT`` (pn + r, n_blk pn + m): the step's whole aerodynamic product (see
+    :func:`uq_deltawing.coupled._compiled_loop`): rows ``[new entry; wake part of the
+    load]``, columns ``[history window, input u]``; ``pn`` the entries of one history
+    block; ``z_init``, ``f_init`` (2n, b): initial state and its derivative,
+    samples in the chunk's order (most steps first), ``b`` a whole number of tiles;
+    ``smp``, ``cpl``, ``win``: see :mod:`uq_deltawing.kernel_common` (``win`` receives
+    the results).
+    """
+    Dm = cpl.D
+    alpha, tri, coef = cpl.alpha, cpl.tri, cpl.coef
+    tol, max_sub = cpl.tol, cpl.max_sub
+    nsub, hs, h, hU, g = smp.nsub, smp.hs, smp.h, smp.hU, smp.g
+    gh, ghU, kl, cl, s2, fscale = smp.gh, smp.ghU, smp.kl, smp.cl, smp.s2, smp.fscale
+    failed = win.failed
+    n = kl.shape[0]
+    n2 = 2 * n
+    r = Dm.shape[0]
+    Dq = np.ascontiguousarray(Dm[:, 1 : 1 + n])
+    Dv = np.ascontiguousarray(Dm[:, 1 + n :])
+    T = TILE
+    b_all = z_init.shape[1]
+    p = n_blk * pn
+    m_u = MT.shape[1] - p  # = m
+    # separate allocations, so the compiler can tell them apart (vectorization)
+    H = np.zeros((T, 2 * p + m_u))  # per sample: the ring buffer (twice), then u
+    P = np.zeros((MT.shape[0], T))
+    f = np.empty((n2, T))
+    force = np.empty((n, T))
+    force_old = np.empty((n, T))
+    tmp = np.empty((n, T))
+    zs = np.empty((n2, T))
+    zc = np.empty((n2, T))
+    pz = np.empty((n2, T))
+    base = np.empty((n2, T))
+    k1 = np.empty((n2, T))
+    k2 = np.empty((n2, T))
+    k3 = np.empty((n2, T))
+    zn = np.empty((n2, T))
+    ch = np.empty(T)
+    sz = np.empty(T)
+    act = np.empty(T, dtype=np.bool_)
+    ham = np.empty(T, dtype=np.bool_)
+    first = np.empty(T, dtype=np.bool_)
+    done = np.empty(T, dtype=np.bool_)
+    diverged = np.empty(T, dtype=np.bool_)
+    Z0 = np.empty((n2, T))
+    Z1 = np.empty((n2, T))
+    Z2 = np.empty((n2, T))
+    Z3 = np.empty((n2, T))
+    F0 = np.empty((n2, T))
+    F1 = np.empty((n2, T))
+    F2 = np.empty((n2, T))
+    F3 = np.empty((n2, T))
+    PP = np.empty((n2, T))
+    CP = np.empty((n2, T))
+    G0 = np.empty((n, T))
+    KL = np.empty((n, T))
+    CL = np.empty((n, T))
+    HS = np.empty(T)
+    HH = np.empty(T)
+    HU = np.empty(T)
+    GG = np.empty(T)
+    GH = np.empty(T)
+    GHU = np.empty(T)
+    S2 = np.empty(T)
+    FS = np.empty(T)
+    NS = np.empty(T, dtype=np.int64)
+    used = 0
+    for lo in range(0, b_all, T):
+        nl = 0  # live samples of the tile: a prefix (most steps first)
+        for l in range(T):
+            if smp.n_steps[lo + l] > 0:
+                nl = l + 1
+        if nl == 0:
+            continue
+        W = nl + (nl & 1)  # even: the product takes samples in pairs
+        for l in range(W):
+            b = lo + l
+            HS[l] = hs[b]
+            HH[l] = h[b]
+            HU[l] = hU[b]
+            GG[l] = g[b]
+            GH[l] = gh[b]
+            GHU[l] = ghU[b]
+            S2[l] = s2[b]
+            FS[l] = fscale[b]
+            for i in range(H.shape[1]):
+                H[l, i] = 0.0
+        for i in range(n):
+            for l in range(W):
+                KL[i, l] = kl[i, lo + l]
+                CL[i, l] = cl[i, lo + l]
+        for i in range(n2):
+            for l in range(W):
+                Z0[i, l] = z_init[i, lo + l]
+                F0[i, l] = f_init[i, lo + l]
+                Z1[i, l] = 0.0
+                Z2[i, l] = 0.0
+                Z3[i, l] = 0.0
+                F1[i, l] = 0.0
+                F2[i, l] = 0.0
+                F3[i, l] = 0.0
+                PP[i, l] = 0.0
+                CP[i, l] = 0.0
+                zn[i, l] = 0.0
+        pos = n_blk - 1  # the window is blocks pos + 1 .. pos + n_blk
+        for k in range(smp.n_steps[lo]):
+            smax = 0
+            for l in range(W):
+                b = lo + l
+                # samples past nl (padding) take part masked out, never active
+                NS[l] = 0 if (l >= nl or failed[b] or smp.n_steps[b] <= k) else nsub[b]
+                smax = max(smax, NS[l])
+            if smax == 0:  # every sample of the tile has failed or settled
+                break
+            # -- aerodynamics: the input u_k of step k, then one product gives the new
+            # history entry and the wake part of y_{k+1} (times g: G0)
+            for l in range(W):
+                H[l, 2 * p] = alpha
+                for i in range(n):
+                    H[l, 2 * p + 1 + i] = HH[l] * Z0[i, l]
+                    H[l, 2 * p + 1 + n + i] = HU[l] * Z0[n + i, l]
+            product(MT, H, (pos + 1) * pn, p, W, P)
+            for o in range(r):
+                for l in range(W):
+                    G0[o, l] = GG[l] * P[pn + o, l]
+            # -- structure: nsub substeps with the load of step k + 1 (as simd_kernel.step)
+            for sub in range(smax):
+                n_rk = 0
+                n_ham = 0
+                for b in range(W):
+                    js = k * NS[b] + sub
+                    a = sub < NS[b]
+                    act[b] = a
+                    ham[b] = a and js >= 3
+                    first[b] = js == 3
+                    if a and js < 3:
+                        n_rk += 1
+                    if ham[b]:
+                        n_ham += 1
+                if n_rk + n_ham == 0:
+                    continue
+                if n_rk > 0:  # RK4 starter (each sample's first three structural steps)
+                    for i in range(n2):
+                        for b in range(W):
+                            zs[i, b] = Z0[i, b] + 0.5 * HS[b] * F0[i, b]
+                    _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k1, force, tmp, W)
+                    for i in range(n2):
+                        for b in range(W):
+                            zs[i, b] = Z0[i, b] + 0.5 * HS[b] * k1[i, b]
+                    _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k2, force, tmp, W)
+                    for i in range(n2):
+                        for b in range(W):
+                            zs[i, b] = Z0[i, b] + HS[b] * k2[i, b]
+                    _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k3, force, tmp, W)
+                    for i in range(n2):
+                        for b in range(W):
+                            v = Z0[i, b] + (HS[b] / 6.0) * (
+                                F0[i, b] + 2.0 * k1[i, b] + 2.0 * k2[i, b] + k3[i, b]
+                            )
+                            rk = act[b] and not ham[b]
+                            zn[i, b] = v if rk else zn[i, b]
+                            PP[i, b] = v if rk else PP[i, b]
+                            CP[i, b] = v if rk else CP[i, b]
+                if n_ham > 0:  # Hamming: predictor, modifier, iterated corrector, final
+                    for i in range(n2):
+                        for b in range(W):
+                            pv = Z3[i, b] + PREDICTOR * HS[b] * (
+                                2.0 * F0[i, b] - F1[i, b] + 2.0 * F2[i, b]
+                            )
+                            pz[i, b] = pv
+                            mod = pv - MODIFIER * (PP[i, b] - CP[i, b])
+                            zs[i, b] = pv if first[b] else mod
+                            base[i, b] = 0.125 * (
+                                9.0 * Z0[i, b] - Z2[i, b] + 3.0 * HS[b] * (2.0 * F0[i, b] - F1[i, b])
+                            )
+                    _deriv(
+                        zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force_old, tmp, W
+                    )
+                    for i in range(n2):
+                        for b in range(W):
+                            zc[i, b] = base[i, b] + CORRECTOR * HS[b] * f[i, b]
+                    n_open = 0
+                    for b in range(W):
+                        done[b] = not ham[b]
+                        if ham[b]:
+                            n_open += 1
+                    it = 0
+                    while it < max_sub and n_open > 0:
+                        it += 1
+                        _deriv(
+                            zc, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W
+                        )
+                        for b in range(W):
+                            ch[b] = 0.0
+                            sz[b] = FS[b]
+                        for o in range(n):
+                            for b in range(W):
+                                ch[b] = max(ch[b], abs(force[o, b] - force_old[o, b]))
+                                sz[b] = max(sz[b], abs(force[o, b]))
+                                force_old[o, b] = force_old[o, b] if done[b] else force[o, b]
+                        for i in range(n2):
+                            for b in range(W):
+                                v = base[i, b] + CORRECTOR * HS[b] * f[i, b]
+                                zc[i, b] = zc[i, b] if done[b] else v
+                        n_open = 0
+                        for b in range(W):
+                            done[b] = done[b] or not ch[b] > tol * sz[b]
+                            if not done[b]:
+                                n_open += 1
+                    if it > used:
+                        used = it
+                    for i in range(n2):
+                        for b in range(W):
+                            v = zc[i, b] + FINAL * (pz[i, b] - zc[i, b])
+                            hb = ham[b]
+                            zn[i, b] = v if hb else zn[i, b]
+                            PP[i, b] = pz[i, b] if hb else PP[i, b]
+                            CP[i, b] = zc[i, b] if hb else CP[i, b]
+                # shift the history of the active samples; the new state and derivative
+                _deriv(zn, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W)
+                _shift(Z3, Z2, act, W)
+                _shift(Z2, Z1, act, W)
+                _shift(Z1, Z0, act, W)
+                _shift(Z0, zn, act, W)
+                _shift(F3, F2, act, W)
+                _shift(F2, F1, act, W)
+                _shift(F1, F0, act, W)
+                _shift(F0, f, act, W)
+            # -- guard, window statistics, saturation (at the aerodynamic step)
+            end_of_tile(k, lo, nl, Z0, smp, cpl, win, diverged)
+            # -- commit the new history entry (twice: the window stays contiguous)
+            pos = (pos + 1) % n_blk
+            a0 = pos * pn
+            a1 = (pos + n_blk) * pn
+            for l in range(W):
+                for j in range(pn):
+                    H[l, a0 + j] = P[j, l]
+                    H[l, a1 + j] = P[j, l]
+            for l in range(nl):
+                if diverged[l]:  # clear the state and history of a sample that diverged
+                    for i in range(n2):
+                        Z0[i, l] = 0.0
+                        Z1[i, l] = 0.0
+                        Z2[i, l] = 0.0
+                        Z3[i, l] = 0.0
+                        F0[i, l] = 0.0
+                        F1[i, l] = 0.0
+                        F2[i, l] = 0.0
+                        F3[i, l] = 0.0
+                        PP[i, l] = 0.0
+                        CP[i, l] = 0.0
+                    for i in range(H.shape[1]):
+                        H[l, i] = 0.0
+    return used
