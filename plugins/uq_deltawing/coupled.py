@@ -132,6 +132,7 @@ class MarchResult:
     tip_history: Array | None = None  # (n_steps_max + 1, batch)
     settled: NDArray[np.bool_] | None = None  # saturate mode: the envelope settled
     settle_time: Array | None = None  # saturate mode: time it settled (else the cap)
+    corrector_passes: NDArray[np.int64] | None = None  # summed over steps (compiled loop)
 
 
 def cubic_force(cubic_flat: Array, q: Array) -> Array:
@@ -376,6 +377,9 @@ def _merge(parts: list[tuple[NDArray[np.intp], MarchResult]], b: int) -> MarchRe
         substeps=np.empty(b, dtype=np.int64),
     )  # fmt: skip
     names = ["rms_tip", "peak_tip", "lco_frequency_hz", "n_steps", "dt", "final_state", "substeps"]
+    if first.corrector_passes is not None:
+        out.corrector_passes = np.empty(b, dtype=np.int64)
+        names.append("corrector_passes")
     if first.settled is not None:
         out.settled = np.empty(b, dtype=bool)
         out.settle_time = np.empty(b)
@@ -550,7 +554,7 @@ def _march_chunk(
         cyc_peak=np.zeros(b), n_cyc=np.zeros(b, dtype=np.int64), ring_amp=np.zeros((b, nr)),
         ring_t=np.zeros((b, nr)), ring_int=np.zeros((b, nr)), ring_peak=np.zeros((b, nr)),
         settled=np.zeros(b, dtype=bool), settle_t=np.zeros(b), sat_rms=np.zeros(b),
-        sat_peak=np.zeros(b), sat_freq=np.zeros(b),
+        sat_peak=np.zeros(b), sat_freq=np.zeros(b), passes=np.zeros(b, dtype=np.int64),
     )  # fmt: skip
     if kernel == "simd":  # (component, sample) layout, history newest first
         state: tuple = (
@@ -595,6 +599,8 @@ def _march_chunk(
         final_state=z_end[inv],
         substeps=nsub[inv],
     )
+    if compiled:
+        result.corrector_passes = win.passes[inv]
     if saturate:
         result.settled = settled[inv]
         result.settle_time = np.where(settled, win.settle_t, steps * dt)[inv]

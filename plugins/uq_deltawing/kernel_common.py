@@ -99,6 +99,7 @@ class Window(NamedTuple):
     sat_rms: Array  # rms, peak and frequency over the settled cycles
     sat_peak: Array
     sat_freq: Array
+    passes: NDArray[np.int64]  # corrector passes summed over the steps (compiled loop only)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")

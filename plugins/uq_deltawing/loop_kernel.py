@@ -240,6 +240,7 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
     S2 = np.empty(T)
     FS = np.empty(T)
     NS = np.empty(T, dtype=np.int64)
+    NP = np.empty(T, dtype=np.int64)  # corrector passes
     used = 0
     for lo in range(0, b_all, T):
         nl = 0  # live samples of the tile: a prefix (most steps first)
@@ -251,6 +252,7 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
         W = nl + (nl & 1)  # even: the product takes samples in pairs
         for l in range(W):
             b = lo + l
+            NP[l] = 0
             HS[l] = hs[b]
             HH[l] = h[b]
             HU[l] = hU[b]
@@ -363,6 +365,8 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
                     it = 0
                     while it < max_sub and n_open > 0:
                         it += 1
+                        for b in range(W):
+                            NP[b] += 0 if done[b] else 1
                         _deriv(
                             zc, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W
                         )
@@ -427,4 +431,6 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
                         CP[i, l] = 0.0
                     for i in range(H.shape[1]):
                         H[l, i] = 0.0
+        for l in range(nl):
+            win.passes[lo + l] += NP[l]
     return used
