@@ -76,6 +76,17 @@ def test_scalar_kernel_result_does_not_depend_on_the_batch(inputs):
     _assert_same(_in_batches(scalar, inputs, 7), ref)
 
 
+def test_python_loop_result_does_not_depend_on_the_batch(inputs, whole, monkeypatch):
+    """The Python step loop (the path before the compiled loop, kept for the benchmark)
+    is batch-invariant too, and agrees with the compiled loop to round-off."""
+    monkeypatch.setattr(coupled, "DEFAULT_LOOP", "python")
+    model = DeltaWingModel(sim_time=0.06, rms_fraction=1.0, record_history=True)
+    ref = _in_batches(model, inputs, N)
+    _assert_same(_in_batches(model, inputs, 7), ref)
+    np.testing.assert_allclose(ref["q_history"], whole["q_history"], rtol=1e-9, atol=1e-12)
+    assert not np.array_equal(ref["q_history"], whole["q_history"], equal_nan=True)
+
+
 def test_result_does_not_depend_on_chunks_or_threads(model, inputs, whole, monkeypatch):
     monkeypatch.setenv("UQCORE_DELTAWING_THREADS", "2")
     march = coupled.march

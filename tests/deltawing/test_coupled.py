@@ -260,15 +260,18 @@ def test_threads_do_not_change_results():
 
 
 # -- the SIMD kernel and its scalar reference --------------------------------------------------
-def test_simd_kernel_matches_scalar_kernel():
+@pytest.mark.parametrize("loop", coupled.LOOPS)
+def test_simd_kernel_matches_scalar_kernel(loop):
     """Mixed substep counts (U from 0.3 to 40: 1 to 3 substeps), RK4 starters at different
     structural steps within one tile, more samples than a tile, and diverging samples:
-    the vectorized kernel reproduces the per-sample scalar loop to round-off."""
+    the vectorized kernel reproduces the per-sample scalar loop to round-off, in the
+    compiled time loop and in the Python one (the toy's aerodynamics: a dense (A, B, C, D)
+    recursion)."""
     rng = np.random.default_rng(7)
     U = np.concatenate([rng.uniform(0.3, 40.0, 90), [60.0, 80.0]])
     h = rng.normal(0.0016, 0.00008, U.size)
     kw = dict(sim_time=1.0, record=True, cubic_scale=0.0)
-    soa = run_toy(U, h, kernel="simd", **kw)
+    soa = run_toy(U, h, kernel="simd", loop=loop, **kw)
     ref = run_toy(U, h, kernel="scalar", **kw)
     assert len(set(soa.substeps)) >= 3
     assert soa.failures.keys() == ref.failures.keys() and soa.failures
@@ -291,6 +294,33 @@ def test_repeated_runs_are_bit_identical():
         np.testing.assert_array_equal(again.rms_tip, first.rms_tip)
         np.testing.assert_array_equal(again.peak_tip, first.peak_tip)
         np.testing.assert_array_equal(again.final_state, first.final_state)
+
+
+def test_compiled_loop_dense_aero_sample_alone_equals_batch():
+    """The compiled loop with a dense (A, B, C, D) recursion: each sample alone (one lane
+    and a dummy partner in the product's pairs) gives the bits it gets in a batch of 101
+    (vector bodies, scalar remainders, two tiles), diverging samples included, and in
+    chunks of 9 on two threads."""
+    rng = np.random.default_rng(11)
+    U = np.concatenate([rng.uniform(0.3, 40.0, 99), [60.0, 80.0]])
+    h = rng.normal(0.0016, 0.00008, U.size)
+    kw = dict(sim_time=1.0, record=True, loop="compiled", cubic_scale=0.0)
+    batch = run_toy(U, h, **kw)
+    assert batch.failures and batch.corrector_passes.min() > 0
+    for i in (0, 1, 63, 64, 77, 99, 100):
+        one = run_toy(U[i : i + 1], h[i : i + 1], **kw)
+        steps = one.tip_history.shape[0]
+        np.testing.assert_array_equal(one.tip_history[:, 0], batch.tip_history[:steps, i])
+        np.testing.assert_array_equal(one.q_history[:, 0], batch.q_history[:steps, i])
+        assert (i in batch.failures) == bool(one.failures)
+    again = run_toy(U, h, chunk_size=9, threads=2, **kw)
+    np.testing.assert_array_equal(again.tip_history, batch.tip_history)
+    np.testing.assert_array_equal(again.corrector_passes, batch.corrector_passes)
+
+
+def test_unknown_loop_is_an_input_error():
+    with pytest.raises(UQInputError, match="loop"):
+        run_toy([30.0], loop="gpu")
 
 
 def test_unknown_kernel_is_an_input_error():

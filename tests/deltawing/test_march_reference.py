@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from uq_deltawing import coupled
 from uq_deltawing.model import DeltaWingModel
 
 REFERENCE = Path(__file__).parent / "data" / "march_reference.npz"
@@ -24,13 +25,19 @@ INPUTS = {
 NAMES = ("rms_tip", "peak_tip", "lco_frequency_hz", "tip_history", "q_history")
 
 
-@pytest.mark.parametrize("kernel", ["simd", "scalar"])
-def test_march_matches_the_frozen_reference(kernel):
+@pytest.mark.parametrize(
+    ("kernel", "loop", "key"),
+    [("simd", "compiled", "compiled"), ("simd", "python", "simd"), ("scalar", "python", "scalar")],
+)
+def test_march_matches_the_frozen_reference(kernel, loop, key, monkeypatch):
+    """``compiled/``: the default path (SIMD kernel in the compiled time loop), recorded
+    when it was introduced; ``simd/`` and ``scalar/``: the Python step loop."""
+    monkeypatch.setattr(coupled, "DEFAULT_LOOP", loop)
     ref = np.load(REFERENCE)
     out = DeltaWingModel(sim_time=0.2, record_history=True, kernel=kernel).evaluate(INPUTS)
     assert not out.failures
     for name in NAMES:
-        np.testing.assert_array_equal(out[name], ref[f"{kernel}/{name}"], err_msg=name)
+        np.testing.assert_array_equal(out[name], ref[f"{key}/{name}"], err_msg=name)
 
 
 def test_kernel_is_a_validated_model_option():
