@@ -54,7 +54,8 @@ def machine() -> dict[str, Any]:
     """Cores, clock, vector width and the double-precision peak per core (GFLOP/s)."""
     text = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
     field = dict(
-        (k.strip(), v.strip()) for k, v in (ln.split(":", 1) for ln in text.splitlines() if ":" in ln)
+        (k.strip(), v.strip())
+        for k, v in (ln.split(":", 1) for ln in text.splitlines() if ":" in ln)
     )
     flags = field.get("Flags", "").split()
     if "CPU max MHz" in field:
@@ -191,8 +192,9 @@ def study(name: str, model: DeltaWingModel, n_each: int, mach: dict[str, Any]) -
         res = model.march(batch)
         wall, cpu = time.perf_counter() - t, time.process_time() - c
         walls[loop] = wall
-        steps, passes, nsub = per_step(res) if loop == "compiled" else (steps, passes, nsub)
-        bound = flops(sz, passes, nsub, "compiled") * steps / (2 * mach["per_core"] * 1e9)
+        if loop == "compiled":  # the flop count needs the compiled loop's pass count
+            steps, passes, nsub = per_step(res)
+            bound = flops(sz, passes, nsub, "compiled") * steps / (2 * mach["per_core"] * 1e9)
         print(
             f"| {loop} | {wall:.2f} | {cpu:.2f} | {cpu / 2:.2f} | {bound:.2f} | "
             f"{os.getloadavg()[0]:.2f} |",

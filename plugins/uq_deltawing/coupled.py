@@ -218,9 +218,7 @@ def _compiled_loop(sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win:
     M_new, M_y = sa.MT[:pn], sa.MT[pn:]
     u_y = sa.Cy @ sa.Bn + sa.Cu
     u_y[:, 0] += sa.D[:, 0]
-    MT = np.ascontiguousarray(
-        np.block([[M_new, sa.Bn], [M_y + sa.Cy @ M_new, u_y]])
-    )
+    MT = np.ascontiguousarray(np.block([[M_new, sa.Bn], [M_y + sa.Cy @ M_new, u_y]]))
     zh, fh = state[0], state[1]
     return int(loop_kernel.march_chunk(MT, int(pn), int(n_blk), zh[0], fh[0], smp, cpl, win))
 

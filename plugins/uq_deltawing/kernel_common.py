@@ -121,11 +121,22 @@ def end_of_tile(k, lo, nl, z, smp, cpl, win, diverged):
     columns ``0 .. nl - 1`` of ``z``; ``diverged`` is indexed like those columns. Inlined
     (a call would reference-count every array of ``smp``, ``cpl`` and ``win``)."""
     n = z.shape[0] // 2
-    dt, tip_shape = smp.dt, cpl.tip_shape
+    # every array once, outside the loop (each access of a field is reference-counted)
+    dt, n_steps, tip_shape = smp.dt, smp.n_steps, cpl.tip_shape
+    limit, t_start, saturate, record = cpl.limit, cpl.t_start, cpl.saturate, cpl.record
+    failed, fail_t, z_end, sum2, count = win.failed, win.fail_t, win.z_end, win.sum2, win.count
+    peak, prev_v, n_max, first_max, last_max = (
+        win.peak,
+        win.prev_v,
+        win.n_max,
+        win.first_max,
+        win.last_max,
+    )
+    q_hist, tip_hist = win.q_hist, win.tip_hist
     for c in range(nl):
         b = lo + c
         diverged[c] = False
-        if win.failed[b] or smp.n_steps[b] <= k:  # failed, or settled and stopped
+        if failed[b] or n_steps[b] <= k:  # failed, or settled and stopped
             continue
         amp = 0.0
         for i in range(n):
@@ -133,41 +144,41 @@ def end_of_tile(k, lo, nl, z, smp, cpl, win, diverged):
             if not a <= amp:
                 amp = a
         t = (k + 1) * dt[b]
-        if not amp <= cpl.limit:
-            win.failed[b] = True
-            win.fail_t[b] = t
+        if not amp <= limit:
+            failed[b] = True
+            fail_t[b] = t
             diverged[c] = True
             continue
-        if smp.n_steps[b] == k + 1:
+        if n_steps[b] == k + 1:
             for i in range(2 * n):
-                win.z_end[b, i] = z[i, c]
+                z_end[b, i] = z[i, c]
         tip = 0.0
         vtip = 0.0
         for i in range(n):
             tip += tip_shape[i] * z[i, c]
             vtip += tip_shape[i] * z[n + i, c]
-        if t >= cpl.t_start:
-            win.sum2[b] += tip * tip
-            win.count[b] += 1.0
-            if abs(tip) > win.peak[b]:
-                win.peak[b] = abs(tip)
-            pv = win.prev_v[b]
+        if t >= t_start:
+            sum2[b] += tip * tip
+            count[b] += 1.0
+            if abs(tip) > peak[b]:
+                peak[b] = abs(tip)
+            pv = prev_v[b]
             if pv > 0.0 and vtip <= 0.0:
                 tc = t - dt[b] + dt[b] * pv / (pv - vtip)
-                if win.n_max[b] == 0:
-                    win.first_max[b] = tc
-                win.last_max[b] = tc
-                win.n_max[b] += 1
-        if cpl.saturate:
+                if n_max[b] == 0:
+                    first_max[b] = tc
+                last_max[b] = tc
+                n_max[b] += 1
+        if saturate:
             _track_cycles(k, b, c, t, dt[b], tip, vtip, z, smp, cpl, win)
-        win.prev_v[b] = vtip
-        if cpl.record:
+        prev_v[b] = vtip
+        if record:
             for i in range(n):
-                win.q_hist[k + 1, b, i] = z[i, c]
-            win.tip_hist[k + 1, b] = tip
+                q_hist[k + 1, b, i] = z[i, c]
+            tip_hist[k + 1, b] = tip
 
 
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
 def _track_cycles(k, b, c, t, dt, tip, vtip, z, smp, cpl, win):
     """Saturation test of sample b (column c of ``z``) at the end of step k (time ``t``).
 

@@ -182,18 +182,11 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
     the results).
     """
     Dm = cpl.D
-    alpha, tri, coef = cpl.alpha, cpl.tri, cpl.coef
-    tol, max_sub = cpl.tol, cpl.max_sub
-    nsub, hs, h, hU, g = smp.nsub, smp.hs, smp.h, smp.hU, smp.g
-    gh, ghU, kl, cl, s2, fscale = smp.gh, smp.ghU, smp.kl, smp.cl, smp.s2, smp.fscale
-    failed = win.failed
-    n = kl.shape[0]
+    n = smp.kl.shape[0]
     n2 = 2 * n
-    r = Dm.shape[0]
     Dq = np.ascontiguousarray(Dm[:, 1 : 1 + n])
     Dv = np.ascontiguousarray(Dm[:, 1 + n :])
     T = TILE
-    b_all = z_init.shape[1]
     p = n_blk * pn
     m_u = MT.shape[1] - p  # = m
     # separate allocations, so the compiler can tell them apart (vectorization)
@@ -241,6 +234,102 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
     FS = np.empty(T)
     NS = np.empty(T, dtype=np.int64)
     NP = np.empty(T, dtype=np.int64)  # corrector passes
+    work2 = (
+        H,
+        P,
+        f,
+        force,
+        force_old,
+        tmp,
+        zs,
+        zc,
+        pz,
+        base,
+        k1,
+        k2,
+        k3,
+        zn,
+        Z0,
+        Z1,
+        Z2,
+        Z3,
+        F0,
+        F1,
+        F2,
+        F3,
+        PP,
+        CP,
+        G0,
+        KL,
+        CL,
+        Dq,
+        Dv,
+    )
+    work1 = (ch, sz, HS, HH, HU, GG, GH, GHU, S2, FS)
+    workb = (act, ham, first, done, diverged)
+    worki = (NS, NP)
+    return _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, worki)
+
+
+#: Fast-math flags of the loop: :data:`FASTMATH` without reassociation. With both
+#: reassociation and contraction LLVM rounds some lanes of a vectorized loop differently
+#: from the same lanes in its scalar remainder (found by the batch-invariance tests: a
+#: sample's bits then depended on its position in the tile); either flag alone does not.
+LOOP_FASTMATH = FASTMATH - {"reassoc"}
+
+
+@numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
+def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, worki):
+    """The loop of :func:`march_chunk` on its work arrays, compiled without reference
+    counting (it allocates nothing): an array argument of an inlined function, or a field
+    of ``smp``, ``cpl`` or ``win`` taken inside a loop, would otherwise cost an atomic
+    increment and decrement per use, per step, which is more than a small tile's work."""
+    Dm = cpl.D
+    alpha, tri, coef = cpl.alpha, cpl.tri, cpl.coef
+    tol, max_sub = cpl.tol, cpl.max_sub
+    nsub, hs, h, hU, g = smp.nsub, smp.hs, smp.h, smp.hU, smp.g
+    gh, ghU, kl, cl, s2, fscale = smp.gh, smp.ghU, smp.kl, smp.cl, smp.s2, smp.fscale
+    failed = win.failed
+    n = kl.shape[0]
+    n2 = 2 * n
+    r = Dm.shape[0]
+    T = TILE
+    b_all = z_init.shape[1]
+    p = n_blk * pn
+    (
+        H,
+        P,
+        f,
+        force,
+        force_old,
+        tmp,
+        zs,
+        zc,
+        pz,
+        base,
+        k1,
+        k2,
+        k3,
+        zn,
+        Z0,
+        Z1,
+        Z2,
+        Z3,
+        F0,
+        F1,
+        F2,
+        F3,
+        PP,
+        CP,
+        G0,
+        KL,
+        CL,
+        Dq,
+        Dv,
+    ) = work2
+    ch, sz, HS, HH, HU, GG, GH, GHU, S2, FS = work1
+    act, ham, first, done, diverged = workb
+    NS, NP = worki
     used = 0
     for lo in range(0, b_all, T):
         nl = 0  # live samples of the tile: a prefix (most steps first)
@@ -349,11 +438,11 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
                             mod = pv - MODIFIER * (PP[i, b] - CP[i, b])
                             zs[i, b] = pv if first[b] else mod
                             base[i, b] = 0.125 * (
-                                9.0 * Z0[i, b] - Z2[i, b] + 3.0 * HS[b] * (2.0 * F0[i, b] - F1[i, b])
+                                9.0 * Z0[i, b]
+                                - Z2[i, b]
+                                + 3.0 * HS[b] * (2.0 * F0[i, b] - F1[i, b])
                             )
-                    _deriv(
-                        zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force_old, tmp, W
-                    )
+                    _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force_old, tmp, W)
                     for i in range(n2):
                         for b in range(W):
                             zc[i, b] = base[i, b] + CORRECTOR * HS[b] * f[i, b]
@@ -367,9 +456,7 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
                         it += 1
                         for b in range(W):
                             NP[b] += 0 if done[b] else 1
-                        _deriv(
-                            zc, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W
-                        )
+                        _deriv(zc, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W)
                         for b in range(W):
                             ch[b] = 0.0
                             sz[b] = FS[b]
