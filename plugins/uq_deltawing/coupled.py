@@ -209,18 +209,18 @@ DEFAULT_LOOP = "compiled"
 def _compiled_loop(sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win: Window) -> int:
     """Run :func:`uq_deltawing.loop_kernel.march_chunk` on a chunk prepared for the SIMD
     kernel; returns the most subiterations used."""
-    n_blk = sa.L if isinstance(sa, DelayLineAero) else 1  # dense: one block, the state
+    n_blk = int(sa.L) if isinstance(sa, DelayLineAero) else 1  # dense: one block, the state
     # the whole step in one product: with the window H_k and the input u_k,
     #   new_k = MT_new H_k + Bn u_k,
     #   y_free_{k+1} + D_alpha alpha = (MT_y + Cy MT_new) H_k + (Cy Bn + Cu) u_k + D_alpha alpha
     # (u_k[0] = alpha, so the D_alpha term joins the alpha column)
-    pn = sa.p_new
+    pn = int(sa.p_new)
     M_new, M_y = sa.MT[:pn], sa.MT[pn:]
     u_y = sa.Cy @ sa.Bn + sa.Cu
     u_y[:, 0] += sa.D[:, 0]
     MT = np.ascontiguousarray(np.block([[M_new, sa.Bn], [M_y + sa.Cy @ M_new, u_y]]))
     zh, fh = state[0], state[1]
-    return int(loop_kernel.march_chunk(MT, int(pn), int(n_blk), zh[0], fh[0], smp, cpl, win))
+    return int(loop_kernel.march_chunk(MT, pn, n_blk, zh[0], fh[0], smp, cpl, win))
 
 
 def march(

@@ -35,46 +35,11 @@ import numpy as np
 from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
 from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_tile
 
-
-@numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
-def _deriv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W):
-    """:func:`uq_deltawing.simd_kernel._deriv` for samples 0..W-1, inlined (a call would
-    reference-count its fourteen array arguments, which costs more than a small tile's
-    arithmetic)."""
-    n = kl.shape[0]
-    for o in range(n):
-        for b in range(W):
-            force[o, b] = 0.0
-            tmp[o, b] = 0.0
-        for i in range(n):
-            dq = Dq[o, i]
-            dv = Dv[o, i]
-            for b in range(W):
-                force[o, b] += dq * z[i, b]
-                tmp[o, b] += dv * z[n + i, b]
-        for b in range(W):
-            g_y = f0[o, b] + gh[b] * force[o, b] + ghU[b] * tmp[o, b]
-            force[o, b] = g_y
-            f[n + o, b] = g_y - cl[o, b] * z[n + o, b] - kl[o, b] * z[o, b]
-        for b in range(W):
-            f[o, b] = z[n + o, b]
-    mono = tmp[0]  # free again: each cubic monomial once, then its n contributions
-    for mm in range(tri.shape[0]):
-        t0, t1, t2 = tri[mm, 0], tri[mm, 1], tri[mm, 2]
-        for b in range(W):
-            mono[b] = s2[b] * z[t0, b] * z[t1, b] * z[t2, b]
-        for o in range(n):
-            c = coef[mm, o]
-            for b in range(W):
-                f[n + o, b] -= c * mono[b]
-
-
-@numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
-def _shift(dst, src, act, W):
-    """``dst = src`` for the active samples 0..W-1."""
-    for i in range(dst.shape[0]):
-        for b in range(W):
-            dst[i, b] = src[i, b] if act[b] else dst[i, b]
+#: Fast-math flags of the loop: :data:`FASTMATH` without reassociation. With both
+#: reassociation and contraction LLVM rounds some lanes of a vectorized loop differently
+#: from the same lanes in its scalar remainder (found by the batch-invariance tests: a
+#: sample's bits then depended on its position in the tile); either flag alone does not.
+LOOP_FASTMATH = FASTMATH - {"reassoc"}
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
@@ -92,16 +57,16 @@ def product(MT, H, w0, p, W, P):
     R = MT.shape[0]
     m = MT.shape[1] - p
     R4 = R - R % 4
-    for o in range(0, R4, 4):
-        M0 = MT[o]
-        M1 = MT[o + 1]
-        M2 = MT[o + 2]
-        M3 = MT[o + 3]
-        for l in range(0, W, 2):
-            H0 = H[l, w0 : w0 + p]  # views indexed from 0: no wraparound test per load
-            H1 = H[l + 1, w0 : w0 + p]
-            V0 = H[l, 2 * p :]
-            V1 = H[l + 1, 2 * p :]
+    for l in range(0, W, 2):  # a pair's rows of H stay in L1 while MT streams by
+        H0 = H[l, w0 : w0 + p]  # views indexed from 0: no wraparound test per load
+        H1 = H[l + 1, w0 : w0 + p]
+        V0 = H[l, 2 * p :]
+        V1 = H[l + 1, 2 * p :]
+        for o in range(0, R4, 4):
+            M0 = MT[o]
+            M1 = MT[o + 1]
+            M2 = MT[o + 2]
+            M3 = MT[o + 3]
             a0 = 0.0
             a1 = 0.0
             a2 = 0.0
@@ -148,25 +113,61 @@ def product(MT, H, w0, p, W, P):
             P[o + 1, l + 1] = b1
             P[o + 2, l + 1] = b2
             P[o + 3, l + 1] = b3
-    for o in range(R4, R):
-        M0 = MT[o]
-        for l in range(0, W, 2):
-            H0 = H[l, w0 : w0 + p]
-            H1 = H[l + 1, w0 : w0 + p]
+        for o in range(R4, R):
+            M0 = MT[o]
             a0 = 0.0
             b0 = 0.0
             for j in range(p):
                 m0 = M0[j]
                 a0 += m0 * H0[j]
                 b0 += m0 * H1[j]
-            V0 = H[l, 2 * p :]
-            V1 = H[l + 1, 2 * p :]
             for j in range(m):
                 m0 = M0[p + j]
                 a0 += m0 * V0[j]
                 b0 += m0 * V1[j]
             P[o, l] = a0
             P[o, l + 1] = b0
+
+
+@numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
+def _deriv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W):
+    """:func:`uq_deltawing.simd_kernel._deriv` for samples 0..W-1, inlined (a call would
+    reference-count its fourteen array arguments, which costs more than a small tile's
+    arithmetic)."""
+    n = kl.shape[0]
+    for o in range(n):
+        for b in range(W):
+            force[o, b] = 0.0
+            tmp[o, b] = 0.0
+        for i in range(n):
+            dq = Dq[o, i]
+            dv = Dv[o, i]
+            for b in range(W):
+                force[o, b] += dq * z[i, b]
+                tmp[o, b] += dv * z[n + i, b]
+        for b in range(W):
+            g_y = f0[o, b] + gh[b] * force[o, b] + ghU[b] * tmp[o, b]
+            force[o, b] = g_y
+            f[n + o, b] = g_y - cl[o, b] * z[n + o, b] - kl[o, b] * z[o, b]
+        for b in range(W):
+            f[o, b] = z[n + o, b]
+    mono = tmp[0]  # free again: each cubic monomial once, then its n contributions
+    for mm in range(tri.shape[0]):
+        t0, t1, t2 = tri[mm, 0], tri[mm, 1], tri[mm, 2]
+        for b in range(W):
+            mono[b] = s2[b] * z[t0, b] * z[t1, b] * z[t2, b]
+        for o in range(n):
+            c = coef[mm, o]
+            for b in range(W):
+                f[n + o, b] -= c * mono[b]
+
+
+@numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
+def _shift(dst, src, act, W):
+    """``dst = src`` for the active samples 0..W-1."""
+    for i in range(dst.shape[0]):
+        for b in range(W):
+            dst[i, b] = src[i, b] if act[b] else dst[i, b]
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
@@ -181,12 +182,12 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
     ``smp``, ``cpl``, ``win``: see :mod:`uq_deltawing.kernel_common` (``win`` receives
     the results).
     """
+    T = TILE
     Dm = cpl.D
     n = smp.kl.shape[0]
     n2 = 2 * n
     Dq = np.ascontiguousarray(Dm[:, 1 : 1 + n])
     Dv = np.ascontiguousarray(Dm[:, 1 + n :])
-    T = TILE
     p = n_blk * pn
     m_u = MT.shape[1] - p  # = m
     # separate allocations, so the compiler can tell them apart (vectorization)
@@ -271,13 +272,6 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
     return _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, worki)
 
 
-#: Fast-math flags of the loop: :data:`FASTMATH` without reassociation. With both
-#: reassociation and contraction LLVM rounds some lanes of a vectorized loop differently
-#: from the same lanes in its scalar remainder (found by the batch-invariance tests: a
-#: sample's bits then depended on its position in the tile); either flag alone does not.
-LOOP_FASTMATH = FASTMATH - {"reassoc"}
-
-
 @numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
 def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, worki):
     """The loop of :func:`march_chunk` on its work arrays, compiled without reference
@@ -293,7 +287,6 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
     n = kl.shape[0]
     n2 = 2 * n
     r = Dm.shape[0]
-    T = TILE
     b_all = z_init.shape[1]
     p = n_blk * pn
     (
@@ -327,6 +320,7 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
         Dq,
         Dv,
     ) = work2
+    T = H.shape[0]
     ch, sz, HS, HH, HU, GG, GH, GHU, S2, FS = work1
     act, ham, first, done, diverged = workb
     NS, NP = worki
