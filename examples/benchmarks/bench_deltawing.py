@@ -8,7 +8,9 @@ Run from the repository root::
     python examples/benchmarks/bench_deltawing.py --cpu    # process CPU time, not wall
 
 Prints, side by side in one run, for the SIMD step kernel (the default, model option
-``kernel="simd"``) and its per-sample scalar reference (``kernel="scalar"``): the
+``kernel="simd"``, in the default compiled time loop since 2026-12-18; the loops
+themselves are compared by ``bench_march.py``) and its per-sample scalar reference
+(``kernel="scalar"``, in the Python step loop): the
 per-realization cost at batch 1, 100 and 5000 (2 s at 27 m/s, defaults: 3/10 modes, 100
 rings, 3-chord wake), the paper's study of 5 speeds x 5000 thicknesses (``--full``), and
 the cost growth relative to the default with 10/50 modes and with a 20 x 20 (400-ring)

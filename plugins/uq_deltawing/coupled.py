@@ -18,15 +18,19 @@ step, with the final structural state of the step.
 
 Batching: the step length in metres is fixed by the lattice, so ``dt = step_length / U``
 differs per sample while the aerodynamic recursion per step does not. Samples are sorted
-by step count; at step k the still-running samples are a prefix of the sorted batch. Per
-step, one fixed-shape matrix product per tile of 64 samples advances the aerodynamic
-state (:mod:`uq_deltawing.aero_step`), and one compiled kernel (numba) does the
-structural work: by default :mod:`uq_deltawing.simd_kernel`, vectorized across the
-samples of a tile (``kernel="simd"``), or its reference, the per-sample loop of
-:mod:`uq_deltawing.scalar_kernel` (``kernel="scalar"``). Each sample's arithmetic is
-independent of the others and goes through the same code whatever the batch, so its
-result is bit-identical whatever batch, chunk or thread it ran in; a sample whose
-response blows up is zeroed, frozen and reported in ``failures``.
+by step count; at step k the still-running samples are a prefix of the sorted batch. By
+default (``loop="compiled"``) the whole time loop of a chunk is one compiled call
+(:mod:`uq_deltawing.loop_kernel`): per tile of 64 samples and step, one product gives the
+new wake entry and the wake part of the load, then the structural substeps of the SIMD
+kernel, the end-of-step bookkeeping and the commit, the tile's state staying in cache.
+``loop="python"`` is the former path: a Python loop over the steps with one fixed-shape
+BLAS product per tile (:mod:`uq_deltawing.aero_step`) and one compiled kernel call per
+step, :mod:`uq_deltawing.simd_kernel` (``kernel="simd"``) or its reference, the
+per-sample loop of :mod:`uq_deltawing.scalar_kernel` (``kernel="scalar"``, always in the
+Python loop). Each sample's arithmetic is independent of the others and goes through the
+same code whatever the batch, so its result is bit-identical whatever batch, chunk or
+thread it ran in; a sample whose response blows up is zeroed, frozen and reported in
+``failures``.
 
 This module is the march driver: it prepares a chunk, runs the step loop and collects
 the outputs.
