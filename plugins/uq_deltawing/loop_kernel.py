@@ -129,11 +129,12 @@ def product(MT, H, w0, p, W, P):
             P[o, l + 1] = b0
 
 
-@numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
+@numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
 def _deriv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W):
-    """:func:`uq_deltawing.simd_kernel._deriv` for samples 0..W-1, inlined (a call would
-    reference-count its fourteen array arguments, which costs more than a small tile's
-    arithmetic)."""
+    """:func:`uq_deltawing.simd_kernel._deriv` for samples 0..W-1, compiled without
+    reference counting (a call would otherwise count its fourteen array arguments up and
+    down, more than a small tile's arithmetic); not inlined: six copies in the loop took
+    8 s more to compile for 0.3 ms less per single realization."""
     n = kl.shape[0]
     for o in range(n):
         for b in range(W):
@@ -162,7 +163,7 @@ def _deriv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W):
                 f[n + o, b] -= c * mono[b]
 
 
-@numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
+@numba.njit(fastmath=LOOP_FASTMATH, inline="always", error_model="numpy")
 def _shift(dst, src, act, W):
     """``dst = src`` for the active samples 0..W-1."""
     for i in range(dst.shape[0]):
