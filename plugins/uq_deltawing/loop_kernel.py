@@ -17,14 +17,16 @@ arithmetic is still independent of the others: the product sums each sample's do
 products in one fixed order (the same compiled loop for every pair of samples, no
 cross-sample reassociation), and every other operation is lane-wise with selects; the
 rounding of a lane does not depend on whether it falls in the vectorized body of a loop
-or its scalar remainder (tested: a sample alone and in batches of 7, 64 and 150 gives the
-same bits).
+or its scalar remainder (:data:`LOOP_FASTMATH`; tested: a sample alone and in batches of
+7, 64 and 150 gives the same bits, and so do chunks of 9 and 37 on two threads).
 
-The aerodynamic history of a tile is sample-major, ``H (TILE, 2 n_blk p_new)``: each
+The aerodynamic history of a tile is sample-major, ``H (TILE, 2 n_blk p_new + m)``: each
 sample's ring buffer of ``n_blk`` blocks of ``p_new`` entries, held twice (blocks ``pos``
-and ``pos + n_blk``) so that the window of the product is one contiguous run. The delay
-line of the vortex lattice has ``n_blk = L`` blocks of the ``ns`` shed circulations; a
-dense recursion ``(A, B, C, D)`` has one block, its state ``x``.
+and ``pos + n_blk``) so that the window of the product is one contiguous run, then the
+step's input ``u``. The delay line of the vortex lattice has ``n_blk = L`` blocks of the
+``ns`` shed circulations; a dense recursion ``(A, B, C, D)`` has one block, its state
+``x``. The loop itself (:func:`_march`) is compiled without reference counting; its
+wrapper :func:`march_chunk` allocates the work arrays.
 """
 
 from __future__ import annotations
