@@ -2,7 +2,7 @@
 
 Run from the repository root::
 
-    python examples/benchmarks/bench_march.py                  # paper and high fidelity (~5 min)
+    python examples/benchmarks/bench_march.py                  # paper and high fidelity (~3 min)
     python examples/benchmarks/bench_march.py --fidelity paper # the paper's lattice only
     python examples/benchmarks/bench_march.py --no-study       # skip the 25 000-run study
     python examples/benchmarks/bench_march.py --option aero=rom --option rom_states=20
