@@ -18,15 +18,19 @@ step, with the final structural state of the step.
 
 Batching: the step length in metres is fixed by the lattice, so ``dt = step_length / U``
 differs per sample while the aerodynamic recursion per step does not. Samples are sorted
-by step count; at step k the still-running samples are a prefix of the sorted batch. Per
-step, one fixed-shape matrix product per tile of 64 samples advances the aerodynamic
-state (:mod:`uq_deltawing.aero_step`), and one compiled kernel (numba) does the
-structural work: by default :mod:`uq_deltawing.simd_kernel`, vectorized across the
-samples of a tile (``kernel="simd"``), or its reference, the per-sample loop of
-:mod:`uq_deltawing.scalar_kernel` (``kernel="scalar"``). Each sample's arithmetic is
-independent of the others and goes through the same code whatever the batch, so its
-result is bit-identical whatever batch, chunk or thread it ran in; a sample whose
-response blows up is zeroed, frozen and reported in ``failures``.
+by step count; at step k the still-running samples are a prefix of the sorted batch. By
+default (``loop="compiled"``) the whole time loop of a chunk is one compiled call
+(:mod:`uq_deltawing.loop_kernel`): per tile of 64 samples and step, one product gives the
+new wake entry and the wake part of the load, then the structural substeps of the SIMD
+kernel, the end-of-step bookkeeping and the commit, the tile's state staying in cache.
+``loop="python"`` is the former path: a Python loop over the steps with one fixed-shape
+BLAS product per tile (:mod:`uq_deltawing.aero_step`) and one compiled kernel call per
+step, :mod:`uq_deltawing.simd_kernel` (``kernel="simd"``) or its reference, the
+per-sample loop of :mod:`uq_deltawing.scalar_kernel` (``kernel="scalar"``, always in the
+Python loop). Each sample's arithmetic is independent of the others and goes through the
+same code whatever the batch, so its result is bit-identical whatever batch, chunk or
+thread it ran in; a sample whose response blows up is zeroed, frozen and reported in
+``failures``.
 
 This module is the march driver: it prepares a chunk, runs the step loop and collects
 the outputs.
@@ -43,14 +47,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from uq_deltawing import scalar_kernel, simd_kernel
-from uq_deltawing.aero_step import NullAero, StepAero, step_form
+from uq_deltawing import loop_kernel, scalar_kernel, simd_kernel
+from uq_deltawing.aero_step import DelayLineAero, NullAero, StepAero, step_form
 from uq_deltawing.kernel_common import TILE, Coupling, Samples, Window
 from uqcore.errors import UQInputError
 
 __all__ = [
     "DIVERGENCE_LIMIT",
     "KERNELS",
+    "LOOPS",
     "OMEGA_DT_MAX",
     "MarchResult",
     "NullAero",
@@ -131,6 +136,7 @@ class MarchResult:
     tip_history: Array | None = None  # (n_steps_max + 1, batch)
     settled: NDArray[np.bool_] | None = None  # saturate mode: the envelope settled
     settle_time: Array | None = None  # saturate mode: time it settled (else the cap)
+    corrector_passes: NDArray[np.int64] | None = None  # summed over steps (compiled loop)
 
 
 def cubic_force(cubic_flat: Array, q: Array) -> Array:
@@ -193,6 +199,33 @@ def _time_loop(
 #: reference, the same results to round-off).
 KERNELS = ("simd", "scalar")
 
+#: Time loops of the SIMD kernel: ``"compiled"`` (:mod:`uq_deltawing.loop_kernel`, one
+#: compiled call per chunk; the default) and ``"python"`` (:func:`_time_loop`, a Python
+#: loop over the steps with one BLAS product per tile and one kernel call per step; the
+#: path before, kept for the side-by-side benchmark). The scalar kernel always runs in
+#: the Python loop.
+LOOPS = ("compiled", "python")
+
+#: The loop :func:`march` uses when its ``loop`` argument is ``None``.
+DEFAULT_LOOP = "compiled"
+
+
+def _compiled_loop(sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win: Window) -> int:
+    """Run :func:`uq_deltawing.loop_kernel.march_chunk` on a chunk prepared for the SIMD
+    kernel; returns the most subiterations used."""
+    n_blk = int(sa.L) if isinstance(sa, DelayLineAero) else 1  # dense: one block, the state
+    # the whole step in one product: with the window H_k and the input u_k,
+    #   new_k = MT_new H_k + Bn u_k,
+    #   y_free_{k+1} + D_alpha alpha = (MT_y + Cy MT_new) H_k + (Cy Bn + Cu) u_k + D_alpha alpha
+    # (u_k[0] = alpha, so the D_alpha term joins the alpha column)
+    pn = int(sa.p_new)
+    M_new, M_y = sa.MT[:pn], sa.MT[pn:]
+    u_y = sa.Cy @ sa.Bn + sa.Cu
+    u_y[:, 0] += sa.D[:, 0]
+    MT = np.ascontiguousarray(np.block([[M_new, sa.Bn], [M_y + sa.Cy @ M_new, u_y]]))
+    zh, fh = state[0], state[1]
+    return int(loop_kernel.march_chunk(MT, pn, n_blk, zh[0], fh[0], smp, cpl, win))
+
 
 def march(
     structure: Structure,
@@ -221,6 +254,7 @@ def march(
     saturation_tol: float = 1.0e-4,
     saturation_cycles: int = 5,
     saturation_floor: float = 1.0e-4,
+    loop: str | None = None,
 ) -> MarchResult:
     """March a batch of coupled samples for ``sim_time`` seconds.
 
@@ -275,6 +309,10 @@ def march(
         Its outputs are then over those last ``saturation_cycles`` cycles (from maximum
         to maximum, trapezoids); a sample that never settles keeps the fixed-time
         outputs of the cap. A settled sample takes no further step.
+    loop
+        Time loop of the SIMD kernel: ``"compiled"`` (one compiled call per chunk) or
+        ``"python"`` (one product and kernel call per step, the former path); ``None``
+        (default) takes :data:`DEFAULT_LOOP`. They agree to round-off.
 
     Returns
     -------
@@ -290,14 +328,18 @@ def march(
         max_subiterations=max_subiterations, divergence_limit=divergence_limit,
         record=record, omega_dt_max=omega_dt_max, kernel=kernel, saturate=bool(saturate),
         saturation_tol=float(saturation_tol), saturation_cycles=int(saturation_cycles),
-        saturation_floor=float(saturation_floor),
+        saturation_floor=float(saturation_floor), loop=DEFAULT_LOOP if loop is None else loop,
     )  # fmt: skip
+    if kw["loop"] not in LOOPS:
+        raise UQInputError("loop", f"unknown time loop {loop!r}", f"use one of {', '.join(LOOPS)}")
     if kernel not in KERNELS:
         raise UQInputError(
             "options.kernel", f"unknown kernel {kernel!r}", f"use one of {', '.join(KERNELS)}"
         )
     s_all = np.atleast_1d(np.asarray(scale, dtype=float))
     b_all = s_all.shape[0]
+    if kernel == "simd" and kw["loop"] == "compiled":
+        blas_threads = None  # no BLAS call in the march (and limiting it costs ~3 ms)
     with _blas_threads(blas_threads):
         if b_all <= chunk_size:
             return _march_chunk(
@@ -337,6 +379,9 @@ def _merge(parts: list[tuple[NDArray[np.intp], MarchResult]], b: int) -> MarchRe
         substeps=np.empty(b, dtype=np.int64),
     )  # fmt: skip
     names = ["rms_tip", "peak_tip", "lco_frequency_hz", "n_steps", "dt", "final_state", "substeps"]
+    if first.corrector_passes is not None:
+        out.corrector_passes = np.empty(b, dtype=np.int64)
+        names.append("corrector_passes")
     if first.settled is not None:
         out.settled = np.empty(b, dtype=bool)
         out.settle_time = np.empty(b)
@@ -393,6 +438,7 @@ def _march_chunk(
     saturation_tol: float = 1.0e-4,
     saturation_cycles: int = 5,
     saturation_floor: float = 1.0e-4,
+    loop: str = "compiled",
 ) -> MarchResult:
     """:func:`march` for one chunk of samples.
 
@@ -441,7 +487,8 @@ def _march_chunk(
         z[:b_real, n:] = np.asarray(qd0, dtype=float)
     z = z[order]
 
-    sa = step_form(aero, b // TILE)
+    compiled = kernel == "simd" and loop == "compiled"
+    sa = step_form(aero, 0 if compiled else b // TILE)  # the compiled loop has its own
     alpha = float(angle_of_attack)
     n_max_steps = int(steps[0]) if b else 0
 
@@ -509,7 +556,7 @@ def _march_chunk(
         cyc_peak=np.zeros(b), n_cyc=np.zeros(b, dtype=np.int64), ring_amp=np.zeros((b, nr)),
         ring_t=np.zeros((b, nr)), ring_int=np.zeros((b, nr)), ring_peak=np.zeros((b, nr)),
         settled=np.zeros(b, dtype=bool), settle_t=np.zeros(b), sat_rms=np.zeros(b),
-        sat_peak=np.zeros(b), sat_freq=np.zeros(b),
+        sat_peak=np.zeros(b), sat_freq=np.zeros(b), passes=np.zeros(b, dtype=np.int64),
     )  # fmt: skip
     if kernel == "simd":  # (component, sample) layout, history newest first
         state: tuple = (
@@ -520,7 +567,10 @@ def _march_chunk(
         )
     else:  # (sample, component) layout, ring buffer over structural steps
         state = (zh, fh, p_prev, c_prev)
-    max_sub = _time_loop(kernel, sa, n_max_steps, state, smp, cpl, win)
+    if compiled:
+        max_sub = _compiled_loop(sa, state, smp, cpl, win)
+    else:
+        max_sub = _time_loop(kernel, sa, n_max_steps, state, smp, cpl, win)
 
     with np.errstate(invalid="ignore", divide="ignore"):
         rms = np.sqrt(sum2 / np.maximum(count, 1.0))
@@ -551,6 +601,8 @@ def _march_chunk(
         final_state=z_end[inv],
         substeps=nsub[inv],
     )
+    if compiled:
+        result.corrector_passes = win.passes[inv]
     if saturate:
         result.settled = settled[inv]
         result.settle_time = np.where(settled, win.settle_t, steps * dt)[inv]
