@@ -5,8 +5,11 @@ rooms (plan, evaluation, methods, results), so a test can show that the split le
 statistic unchanged. The two delta-wing files were rewritten once afterwards, when the time
 march became batch-invariant (fixed 64-sample tiles in every batched product): that moved
 the model's outputs, and so the statistics, by at most 1.5e-14 relative, and changed no
-count. ``python tests/study/reference_studies.py`` rewrites them (only do
-so on purpose: a change of the numbers is a change of results).
+count. Each file records the :func:`~uqcore.frozen.numerics_fingerprint` of the machine
+that wrote it: there the values must come back bit for bit, elsewhere to round-off.
+``python tests/study/reference_studies.py`` rewrites them (only do so on purpose: a change
+of the numbers is a change of results; on a new machine, only after checking that the
+old files agree to round-off).
 """
 
 from __future__ import annotations
@@ -70,11 +73,14 @@ def pinned(results: dict[str, Any]) -> dict[str, Any]:
 
 
 def main() -> None:
+    from uqcore.frozen import numerics_fingerprint
+
     REFERENCE.mkdir(exist_ok=True)
     names = sys.argv[1:] or list(STUDIES)
     for name in names:
         with tempfile.TemporaryDirectory() as tmp:
             data = pinned(run_reduced(name, Path(tmp) / "out"))
+        data = {"numerics_fingerprint": numerics_fingerprint(), **data}
         (REFERENCE / f"{name}.json").write_text(json.dumps(data, indent=1) + "\n")
         print(f"wrote {REFERENCE / name}.json")
 
