@@ -99,13 +99,18 @@ class Model:
         """The constructor options of this instance (JSON-serializable values)."""
         return {name: getattr(self, name) for name in self.option_names()}
 
+    def result_options(self) -> dict[str, Any]:
+        """The options that decide results, as hashed by :meth:`cache_key`: all but
+        ``non_result_options``. A model may also leave out options whose value leaves its
+        results as they were before the option existed, so stored evaluations keep their
+        keys."""
+        return {k: v for k, v in self.get_options().items() if k not in self.non_result_options}
+
     def cache_key(self) -> str:
         """A stable hash of the model class and its options, for stores and caches."""
         payload = {
             "model": f"{type(self).__module__}.{type(self).__qualname__}",
-            "options": {
-                k: v for k, v in self.get_options().items() if k not in self.non_result_options
-            },
+            "options": self.result_options(),
         }
         text = json.dumps(payload, sort_keys=True, default=_json_default)
         return hashlib.sha256(text.encode()).hexdigest()[:16]

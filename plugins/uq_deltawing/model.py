@@ -19,8 +19,6 @@ S_j dCp_j`` over the force points x_j (areas S_j).
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
 from collections.abc import Mapping
 from functools import cached_property
@@ -42,7 +40,7 @@ from uq_deltawing.geometry import (
     DeltaWingGeometry,
 )
 from uqcore.errors import UQInputError
-from uqcore.model import InputSpec, Model, ModelOutputs, OutputSpec, _json_default
+from uqcore.model import InputSpec, Model, ModelOutputs, OutputSpec
 from uqcore.options import (
     DEFAULT_MAX_STEPS,
     as_bool,
@@ -350,17 +348,15 @@ class DeltaWingModel(Model):
             for name in self.option_names()
         }
 
-    def cache_key(self) -> str:
-        """:meth:`uqcore.model.Model.cache_key`, without ``aero`` and ``rom_states`` when
-        the aerodynamics is exact: evaluations stored before these options existed keep
-        their keys."""
-        opts = {k: v for k, v in self.get_options().items() if k not in self.non_result_options}
+    def result_options(self) -> dict[str, Any]:
+        """:meth:`uqcore.model.Model.result_options`, without ``aero`` and ``rom_states``
+        when the aerodynamics is exact: evaluations stored before these options existed
+        keep their keys."""
+        opts = super().result_options()
         if self.aero_kind == "exact":
             opts.pop("aero")
             opts.pop("rom_states")
-        payload = {"model": f"{type(self).__module__}.{type(self).__qualname__}", "options": opts}
-        text = json.dumps(payload, sort_keys=True, default=_json_default)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+        return opts
 
     @property
     def exact_order(self) -> int:

@@ -156,8 +156,7 @@ def test_options_round_trip_and_the_exact_key_is_unchanged():
         for k, v in exact.get_options().items()
         if k not in ("aero", "rom_states", *exact.non_result_options)
     }
-    base = Model.cache_key(exact)
-    assert exact.cache_key() != base  # base hashes the new options too
+    assert set(Model.result_options(exact)) - set(exact.result_options()) == {"aero", "rom_states"}
     payload = {"model": "uq_deltawing.model.DeltaWingModel", "options": opts}
 
     old = hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
