@@ -1,0 +1,237 @@
+"""The converged-physics delta wing: convergence tables and the root-chord calibration.
+
+Tables of docs/validation-coupled.md, "The converged configuration". Run from the
+repository root::
+
+    python examples/validation/converged_config.py check    # sparse solver vs dense (exact)
+    python examples/validation/converged_config.py path     # dt and lattice at c = 0.34 m
+    python examples/validation/converged_config.py flutter  # U_f, f_f vs each parameter
+    python examples/validation/converged_config.py calib    # root_chord for the onset
+    python examples/validation/converged_config.py rms      # saturated rms_tip vs the same
+    python examples/validation/converged_config.py rms_next # dt 0.125 and 6 modes, refined
+
+The options are those of ``examples/attar_dowell_converged_1d.toml`` (``[model].options``).
+Each table refines one parameter with the others at the chosen level. The linear flutter
+speed is that of :func:`uq_deltawing.flutter.flutter_point` (the same one-step matrix,
+:func:`~uq_deltawing.flutter.transition_matrix`, and the same growth rate: the largest real
+part of the oscillatory eigenvalues), but the eigenvalues come from shift-invert Arnoldi
+(the 12 nearest ``exp(2 pi i f0 dt)``, f0 = 21 Hz, near the flutter mode) instead of a
+dense solve: the matrix is sparse except its 2n structural rows, and its size (2400 to
+4800 wake and bound states here) makes ``numpy.linalg.eigvals`` take minutes per speed.
+``check`` compares the two.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import optimize, sparse
+from scipy.sparse.linalg import eigs
+from uq_deltawing import flutter
+from uq_deltawing.geometry import THICKNESS
+from uq_deltawing.model import DeltaWingModel
+
+STUDY = Path(__file__).resolve().parents[1] / "attar_dowell_converged_1d.toml"
+#: The onset the root chord is calibrated to (m/s): the paper-fidelity default's 25.72.
+TARGET_ONSET = 25.72
+#: Speeds of the rms table (m/s): 1.3 and 5.3 m/s above the calibrated onset.
+RMS_SPEEDS = [27.0, 31.0]
+#: Bending-mode counts of the ``modes`` section.
+MODES = [3, 6, 10, 15]
+
+
+def converged_options() -> dict[str, Any]:
+    """``[model].options`` of the converged 1-D study file."""
+    with STUDY.open("rb") as f:
+        return dict(tomllib.load(f)["model"]["options"])
+
+
+def growth_rate(
+    lc: flutter.LinearCoupling, velocity: float, f0: float = 21.0
+) -> tuple[float, float]:
+    """Largest real part (1/s) of the oscillatory eigenvalues and its frequency (Hz)."""
+    dt = lc.step_length / velocity
+    t = sparse.csc_matrix(flutter.transition_matrix(lc, 1.0, THICKNESS, velocity).astype(complex))
+    mu = eigs(t, k=12, sigma=np.exp(2j * np.pi * f0 * dt), return_eigenvectors=False)
+    lam = np.log(mu[np.abs(mu) > 1e-12].astype(complex)) / dt
+    osc = lam[lam.imag > 1e-6]
+    i = int(np.argmax(osc.real))
+    return float(osc.real[i]), float(osc.imag[i] / (2 * np.pi))
+
+
+def flutter_point(model: DeltaWingModel, lo: float = 15.0, hi: float = 45.0) -> tuple[float, float]:
+    """Linear flutter speed (m/s) and frequency (Hz) at the mean plate: first loss of
+    stability on a 5-speed scan of [lo, hi], then Brent to 1e-3 m/s."""
+    lc = model.linear
+    grid = np.linspace(lo, hi, 5)
+    prev = growth_rate(lc, grid[0])[0]
+    for a, b in zip(grid[:-1], grid[1:], strict=True):
+        r = growth_rate(lc, b)[0]
+        if r > 0 >= prev:
+            uf = optimize.brentq(lambda u: growth_rate(lc, u)[0], a, b, xtol=1e-3)
+            return float(uf), growth_rate(lc, uf)[1]
+        prev = r
+    return float("nan"), float("nan")
+
+
+def refinements(base: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
+    """Per parameter: the change that refines it one level from the chosen options."""
+    nc, dtf = base["n_chordwise"], base["dt_factor"]
+    return [
+        ("dt_factor (step halved)", {"dt_factor": dtf / 2}),
+        # the step is dt_factor root panel chords: scale it to keep the physical step
+        ("n_chordwise (same step)", {"n_chordwise": 28, "dt_factor": round(dtf * 28 / nc, 6)}),
+        ("n_spanwise", {"n_spanwise": 14}),
+        ("wake_chords", {"wake_chords": 5.0}),
+        ("n_out_of_plane", {"n_out_of_plane": 6}),
+        ("mesh", {"mesh": 24}),
+    ]
+
+
+def label(change: dict[str, Any]) -> str:
+    """``key=value, ...`` of an options change ("chosen" when empty)."""
+    return ", ".join(f"{k}={v}" for k, v in change.items()) or "chosen"
+
+
+def section_check() -> None:
+    print("## check: sparse shift-invert growth rate vs flutter.growth_rate (dense eigvals)")
+    for opts in ({}, {"dt_factor": 0.5}):
+        lc = DeltaWingModel(**opts).linear
+        for u in (20.0, 24.0, 28.0, 31.0):
+            fast = growth_rate(lc, u)[0]
+            dense = flutter.growth_rate(lc, 1.0, THICKNESS, u)
+            print(f"{label(opts):>16} U={u:4.1f}: sparse {fast:+.10f} dense {dense:+.10f} 1/s")
+        m = DeltaWingModel(**opts)
+        p = flutter.flutter_point(m.linear, 1.0, THICKNESS, u_min=10.0, u_max=60.0, n_scan=12)
+        print(f"{label(opts):>16} U_f: sparse {flutter_point(m)[0]:.3f}, dense {p.speed:.3f} m/s")
+
+
+def section_flutter() -> None:
+    base = converged_options()
+    print("## flutter: linear U_f, f_f at the mean plate; one parameter refined at a time")
+    print("chosen:", base)
+    print("| refined | change | states | U_f (m/s) | f_f (Hz) | vs chosen |")
+    print("|---|---|---|---|---|---|")
+    ref = 0.0
+    for name, change in [("-", {})] + refinements(base):
+        t0 = time.perf_counter()
+        m = DeltaWingModel(**{**base, **change})
+        uf, ff = flutter_point(m, 20.0, 40.0)
+        ref = ref or uf
+        print(
+            f"| {name} | {label(change)} | {m.linear.A.shape[0]} | {uf:.3f} | {ff:.3f} | "
+            f"{100 * (uf / ref - 1):+.2f}% |  <!-- {time.perf_counter() - t0:.0f} s -->",
+            flush=True,
+        )
+
+
+def section_path() -> None:
+    base = {"root_chord": 0.34, "inplane": "full"}
+    print("## path: how the levels were found (root_chord 0.34 m, 3 modes, 3-chord wake)")
+    print("| lattice | dt_factor | step (root chords) | U_f (m/s) | f_f (Hz) |")
+    print("|---|---|---|---|---|")
+    cases = [(10, 10, d) for d in (1.0, 0.5, 0.25, 0.125, 0.0625)]
+    cases += [(14, 14, 0.175), (20, 10, 0.25), (20, 20, 0.25), (28, 10, 0.35)]
+    for nc, ns, dtf in cases:
+        m = DeltaWingModel(**base, n_chordwise=nc, n_spanwise=ns, dt_factor=dtf)
+        uf, ff = flutter_point(m, 20.0, 40.0)
+        print(f"| {nc} x {ns} | {dtf:g} | 1/{nc / dtf:g} | {uf:.3f} | {ff:.3f} |", flush=True)
+
+
+def section_calib() -> None:
+    base = converged_options()
+    print(f"## calib: root_chord with U_f = {TARGET_ONSET} m/s at the mean plate")
+    # secant in log U_f vs log c (U_f ~ c^-1.56 on the paper-fidelity calibration grid),
+    # from the chord calibrated with 3 bending modes
+    cs, ufs = [0.369], []
+    for _ in range(4):
+        m = DeltaWingModel(**{**base, "root_chord": cs[-1]})
+        uf, ff = flutter_point(m, 20.0, 40.0)
+        ufs.append(uf)
+        print(f"  root_chord {cs[-1]:.5f} m: U_f {uf:.4f} m/s, f_f {ff:.3f} Hz", flush=True)
+        if abs(ufs[-1] - TARGET_ONSET) < 5e-3:
+            break
+        slope = -1.56 if len(cs) < 2 else np.log(ufs[-1] / ufs[-2]) / np.log(cs[-1] / cs[-2])
+        cs.append(cs[-1] * (TARGET_ONSET / ufs[-1]) ** (1.0 / slope))
+    # not m.diagnostics(): its flutter speed is the dense solve
+    print(
+        f"root_chord {cs[-1]:.5f} m: natural frequencies (Hz)", np.round(m.plate.frequencies_hz, 3)
+    )
+
+
+def section_rms() -> None:
+    base = converged_options()
+    print(f"## rms: saturated rms_tip at U = {RMS_SPEEDS} m/s (mean plate)")
+    head = " | ".join(f"rms_tip {u:g}" for u in RMS_SPEEDS)
+    print(f"| refined | change | {head} | vs chosen | settle_time (s) | wall (s) |")
+    print("|---|---|" + "---|" * len(RMS_SPEEDS) + "---|---|---|")
+    ref = None
+    for name, change in [("-", {})] + refinements(base):
+        m = DeltaWingModel(**{**base, **change})
+        m.warm_up()
+        t0 = time.perf_counter()
+        out = m.evaluate({"velocity": RMS_SPEEDS})
+        r = np.asarray(out["rms_tip"])
+        ref = r if ref is None else ref
+        rel = ", ".join(f"{100 * (v / w - 1):+.2f}%" for v, w in zip(r, ref, strict=True))
+        print(
+            f"| {name} | {label(change)} | "
+            + " | ".join(f"{v:.4f}" for v in r)
+            + f" | {rel} | "
+            + ", ".join(f"{v:.1f}" for v in out["settle_time"])
+            + f" | {time.perf_counter() - t0:.0f} |",
+            flush=True,
+        )
+
+
+def section_rms_next() -> None:
+    base = {**converged_options(), "dt_factor": 0.125, "n_out_of_plane": 6}
+    print("## rms_next: the same with dt_factor 0.125 and 6 modes, and its refinements")
+    print("| change | " + " | ".join(f"rms_tip {u:g}" for u in RMS_SPEEDS) + " | wall (s) |")
+    print("|---|" + "---|" * len(RMS_SPEEDS) + "---|")
+    for change in ({}, {"dt_factor": 0.0625}, {"n_out_of_plane": 10}):
+        m = DeltaWingModel(**{**base, **change})
+        m.warm_up()
+        t0 = time.perf_counter()
+        out = m.evaluate({"velocity": RMS_SPEEDS})
+        r = " | ".join(f"{v:.4f}" for v in out["rms_tip"])
+        print(f"| {label(change)} | {r} | {time.perf_counter() - t0:.0f} |", flush=True)
+
+
+def section_modes() -> None:
+    base = converged_options()
+    print("## modes: U_f and saturated rms_tip vs n_out_of_plane (the other options chosen)")
+    print(
+        "| n_out_of_plane | U_f (m/s) | f_f (Hz) | "
+        + " | ".join(f"rms_tip {u:g}" for u in RMS_SPEEDS)
+        + " | wall (s) |"
+    )
+    print("|---|---|---|" + "---|" * len(RMS_SPEEDS) + "---|")
+    for n in MODES:
+        m = DeltaWingModel(**{**base, "n_out_of_plane": n})
+        uf, ff = flutter_point(m, 20.0, 40.0)
+        m.warm_up()
+        t0 = time.perf_counter()
+        out = m.evaluate({"velocity": RMS_SPEEDS})
+        r = " | ".join(f"{v:.4f}" for v in out["rms_tip"])
+        print(f"| {n} | {uf:.3f} | {ff:.3f} | {r} | {time.perf_counter() - t0:.0f} |", flush=True)
+
+
+SECTIONS = {
+    "check": section_check,
+    "path": section_path,
+    "flutter": section_flutter,
+    "calib": section_calib,
+    "rms": section_rms,
+    "rms_next": section_rms_next,
+    "modes": section_modes,
+}
+
+if __name__ == "__main__":
+    for arg in sys.argv[1:] or list(SECTIONS):
+        SECTIONS[arg]()
