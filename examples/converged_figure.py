@@ -4,13 +4,14 @@ Reads two run directories of ``uq run``: the paper's 1-D study
 (``examples/attar_dowell_1d.toml``) and the same study on the converged configuration
 (``examples/attar_dowell_converged_1d.toml``). Left: the probability of exceeding each
 study's levels against the speed, the paper-fidelity full-model Monte Carlo and the
-converged model's two-region response surface (5000 samples each), with the converged
-full-model reference (its first realizations, Wilson 95% bars). Middle and right: the
-PDFs of rms_tip at each speed above onset, over each model's own mean-parameter rms at
-the highest speed (0.48 and 5.38 h), so the two shapes share an axis.
+converged model's surrogates (the paper's two-region quadratic and the PCE, 5000 samples
+each), with the converged full-model reference (its first realizations, Wilson 95%
+bars). Middle and right: the PDFs of rms_tip at each speed above onset (full model, and
+the first surrogate), over each model's own mean-parameter rms at the highest speed, so
+the two shapes share an axis.
 
 Run:  python examples/converged_figure.py PAPER_RUN CONVERGED_RUN
-      [--out docs/img/converged/converged_vs_paper.png] [--method rsm-two-region]
+      [--out docs/img/converged/converged_vs_paper.png] [--methods rsm-two-region pce]
 """
 
 from __future__ import annotations
@@ -51,7 +52,7 @@ def top_response(res: dict) -> float:
 def pdfs(ax, run_dir: Path, res: dict, column: str, title: str) -> None:
     """Histogram densities of ``column`` over the normalizer, one line per shown speed."""
     norm = top_response(res)
-    bins = np.linspace(0.0, 1.6, 41)
+    bins = np.linspace(0.0, 2.5, 51)
     for case in res["cases"]:
         u = case["fixed"]["velocity"]
         if u not in SPEEDS_SHOWN:
@@ -66,15 +67,14 @@ def pdfs(ax, run_dir: Path, res: dict, column: str, title: str) -> None:
     ax.legend(fontsize=7)
 
 
-def figure(paper: Path, converged: Path, method: str, out: Path) -> Path:
+def figure(paper: Path, converged: Path, methods: list[str], out: Path) -> Path:
     """Draw the three panels from the two runs into ``out``."""
     rp, rc = read_results(paper), read_results(converged)
     fig, axes = plt.subplots(1, 3, figsize=(15.0, 4.4))
     ax = axes[0]
-    for res, name, method_, color in (
-        (rp, "paper-fidelity, full MC", "full", "tab:blue"),
-        (rc, f"converged, {method}", method, "tab:red"),
-    ):
+    curves = [(rp, "paper-fidelity, full MC", "full", "tab:blue")]
+    curves += [(rc, f"converged, {m}", m, c) for m, c in zip(methods, ("tab:red", "tab:orange"))]
+    for res, name, method_, color in curves:
         for level, ls in zip(res["study"]["outputs"]["levels"], ("-", "--"), strict=True):
             u, p, _ = exceedance(res, method_, level)
             ax.plot(u, p, ls, color=color, marker="o", ms=3, label=f"{name}: level {level:g}")
@@ -89,7 +89,7 @@ def figure(paper: Path, converged: Path, method: str, out: Path) -> Path:
     ax.set_title(f"exceedance: paper-fidelity levels {lv[0]}, converged {lv[1]}", fontsize=9)
     ax.legend(fontsize=7)
     pdfs(axes[1], paper, rp, "full:rms_tip", "paper-fidelity wing: full-model Monte Carlo")
-    pdfs(axes[2], converged, rc, f"{method}:rms_tip", f"converged wing: {method} surrogate")
+    pdfs(axes[2], converged, rc, f"{methods[0]}:rms_tip", f"converged wing: {methods[0]} surrogate")
     axes[2].set_ylim(axes[1].get_ylim())
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -102,10 +102,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("paper", type=Path, help="run directory of attar_dowell_1d.toml")
     ap.add_argument("converged", type=Path, help="run directory of attar_dowell_converged_1d")
-    ap.add_argument("--method", default="rsm-two-region", help="converged surrogate shown")
+    ap.add_argument("--methods", nargs="+", default=["rsm-two-region", "pce"],
+                    help="converged surrogates: exceedance of each, PDFs of the first")  # fmt: skip
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args()
-    print(figure(args.paper, args.converged, args.method, args.out))
+    print(figure(args.paper, args.converged, args.methods, args.out))
 
 
 if __name__ == "__main__":

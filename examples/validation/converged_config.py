@@ -88,7 +88,7 @@ def refinements(base: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
         ("n_chordwise (same step)", {"n_chordwise": 28, "dt_factor": round(dtf * 28 / nc, 6)}),
         ("n_spanwise", {"n_spanwise": 14}),
         ("wake_chords", {"wake_chords": 5.0}),
-        ("n_out_of_plane", {"n_out_of_plane": 6}),
+        ("n_out_of_plane", {"n_out_of_plane": 15}),
         ("mesh", {"mesh": 24}),
     ]
 
@@ -105,10 +105,14 @@ def section_check() -> None:
         for u in (20.0, 24.0, 28.0, 31.0):
             fast = growth_rate(lc, u)[0]
             dense = flutter.growth_rate(lc, 1.0, THICKNESS, u)
-            print(f"{label(opts):>16} U={u:4.1f}: sparse {fast:+.10f} dense {dense:+.10f} 1/s")
+            print(
+                f"{label(opts) if opts else 'defaults':>16} U={u:4.1f}: sparse {fast:+.10f} dense {dense:+.10f} 1/s"
+            )
         m = DeltaWingModel(**opts)
         p = flutter.flutter_point(m.linear, 1.0, THICKNESS, u_min=10.0, u_max=60.0, n_scan=12)
-        print(f"{label(opts):>16} U_f: sparse {flutter_point(m)[0]:.3f}, dense {p.speed:.3f} m/s")
+        print(
+            f"{label(opts) if opts else 'defaults':>16} U_f: sparse {flutter_point(m)[0]:.3f}, dense {p.speed:.3f} m/s"
+        )
 
 
 def section_flutter() -> None:
@@ -146,22 +150,26 @@ def section_path() -> None:
 def section_calib() -> None:
     base = converged_options()
     print(f"## calib: root_chord with U_f = {TARGET_ONSET} m/s at the mean plate")
-    # secant in log U_f vs log c (U_f ~ c^-1.56 on the paper-fidelity calibration grid),
-    # from the chord calibrated with 3 bending modes
-    cs, ufs = [0.369], []
-    for _ in range(4):
-        m = DeltaWingModel(**{**base, "root_chord": cs[-1]})
-        uf, ff = flutter_point(m, 20.0, 40.0)
-        ufs.append(uf)
-        print(f"  root_chord {cs[-1]:.5f} m: U_f {uf:.4f} m/s, f_f {ff:.3f} Hz", flush=True)
-        if abs(ufs[-1] - TARGET_ONSET) < 5e-3:
-            break
-        slope = -1.56 if len(cs) < 2 else np.log(ufs[-1] / ufs[-2]) / np.log(cs[-1] / cs[-2])
-        cs.append(cs[-1] * (TARGET_ONSET / ufs[-1]) ** (1.0 / slope))
-    # not m.diagnostics(): its flutter speed is the dense solve
-    print(
-        f"root_chord {cs[-1]:.5f} m: natural frequencies (Hz)", np.round(m.plate.frequencies_hz, 3)
-    )
+    # secant in log U_f vs log c (U_f ~ c^-1.56 on the paper-fidelity calibration grid):
+    # first with 3 bending modes from the default chord, then with the chosen modes from
+    # the 3-mode result
+    for modes, start in ((3, 0.34), (base["n_out_of_plane"], 0.369)):
+        cs, ufs = [start], []
+        for _ in range(4):
+            m = DeltaWingModel(**{**base, "n_out_of_plane": modes, "root_chord": cs[-1]})
+            uf, ff = flutter_point(m, 20.0, 40.0)
+            ufs.append(uf)
+            print(
+                f"  {modes} modes, root_chord {cs[-1]:.5f} m: U_f {uf:.4f} m/s, f_f {ff:.3f} Hz",
+                flush=True,
+            )
+            if abs(ufs[-1] - TARGET_ONSET) < 5e-3:
+                break
+            slope = -1.56 if len(cs) < 2 else np.log(ufs[-1] / ufs[-2]) / np.log(cs[-1] / cs[-2])
+            cs.append(cs[-1] * (TARGET_ONSET / ufs[-1]) ** (1.0 / slope))
+        # not m.diagnostics(): its flutter speed is the dense solve
+        freqs = np.round(m.plate.frequencies_hz[:3], 3)
+        print(f"{modes} modes, root_chord {cs[-1]:.5f} m: natural frequencies (Hz) {freqs}")
 
 
 def section_rms() -> None:
@@ -190,7 +198,8 @@ def section_rms() -> None:
 
 
 def section_rms_next() -> None:
-    base = {**converged_options(), "dt_factor": 0.125, "n_out_of_plane": 6}
+    # at the 3-mode calibration's chord, where it was run
+    base = {**converged_options(), "root_chord": 0.369, "dt_factor": 0.125, "n_out_of_plane": 6}
     print("## rms_next: the same with dt_factor 0.125 and 6 modes, and its refinements")
     print("| change | " + " | ".join(f"rms_tip {u:g}" for u in RMS_SPEEDS) + " | wall (s) |")
     print("|---|" + "---|" * len(RMS_SPEEDS) + "---|")
@@ -204,7 +213,7 @@ def section_rms_next() -> None:
 
 
 def section_modes() -> None:
-    base = converged_options()
+    base = {**converged_options(), "root_chord": 0.369}  # the 3-mode calibration's chord
     print("## modes: U_f and saturated rms_tip vs n_out_of_plane (the other options chosen)")
     print(
         "| n_out_of_plane | U_f (m/s) | f_f (Hz) | "
