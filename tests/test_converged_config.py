@@ -16,7 +16,9 @@ from uqcore.study.config import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "attar_dowell_converged_1d.toml"
+EXAMPLE_2D = ROOT / "examples" / "attar_dowell_converged_2d.toml"
 PAPER = ROOT / "examples" / "attar_dowell_1d.toml"
+PAPER_2D = ROOT / "examples" / "attar_dowell_2d.toml"
 DOCS = ROOT / "docs" / "converged.md"
 
 
@@ -61,6 +63,16 @@ def test_the_paper_study_but_for_model_and_levels():
     ratios = [c / p for c, p in zip((low, high), paper["outputs"]["levels"], strict=True)]
     assert abs(ratios[0] / ratios[1] - 1) < 0.02
     assert f"**{low:g} and {high:g}**" in DOCS.read_text(encoding="utf-8")
+
+
+def test_the_2d_file_is_the_paper_2d_study_on_the_same_wing():
+    conv, paper, one = _toml(EXAMPLE_2D), _toml(PAPER_2D), _toml(EXAMPLE)
+    assert conv["model"] == one["model"] and conv["outputs"] == one["outputs"]
+    for key in ("random", "fixed", "design", "surrogate"):
+        assert conv[key] == paper[key], key
+    assert conv["monte_carlo"]["reference"] == 64
+    plan = build_plan(load_study(EXAMPLE_2D), None)
+    assert [d.x.shape for d in plan.designs][0] == (15, 2)
 
 
 def test_a_mistyped_option_is_one_line_naming_it(tmp_path):
