@@ -48,6 +48,7 @@ nav:
       - Structure: validation-structure.md
       - Aerodynamics: validation-aerodynamics.md
       - Coupled model: validation-coupled.md
+      - The converged wing: converged.md
   - Uncertainty quantification:
       - Samplers: samplers.md
       - Surrogates: surrogates.md
