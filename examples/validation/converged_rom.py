@@ -10,7 +10,8 @@ then for each number of states k of the balanced residualization (``aero = "rom"
   2400-state matrix takes minutes per speed);
 - the saturated ``rms_tip`` at 27 and 31 m/s against the exact march's;
 - the cost per realization, exact and reduced in this process, on one batch of 8
-  saturated runs (mean plate, 27-31 m/s).
+  saturated runs (mean plate, 27-31 m/s), and on 8 thicknesses within +-2 sigma at
+  27 m/s (exact and the first two k alternately, best of 2).
 
 Run from the repository root (the first run balances the 2431-state recursion, about
 10 minutes on 2 busy cores; it is cached on disk after that)::
@@ -30,6 +31,7 @@ from typing import Any
 
 import numpy as np
 from uq_deltawing import rom
+from uq_deltawing.geometry import THICKNESS
 from uq_deltawing.model import DeltaWingModel
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -39,6 +41,8 @@ import converged_config as cc  # noqa: E402
 EXACT_RMS = {27.0: 2.2911, 31.0: 6.3266}
 #: Speeds of the cost batch (m/s), mean plate; 27 and 31 are those of the rms table.
 COST_SPEEDS = np.linspace(27.0, 31.0, 8)
+#: Standard deviation of the thickness in the studies (m).
+STD = 0.00008
 STATES = [24, 32, 48, 64]
 
 
@@ -144,6 +148,27 @@ def main() -> None:
     print(f"\nbatch: mean plate, U = {np.round(COST_SPEEDS, 3).tolist()} m/s, saturated")
     for key, s in settle.items():
         print(f"settle_time {key}: {np.round(s, 2).tolist()}")
+    if not args.no_exact_march:
+        spread_cost(exact, {k: roms[k] for k in states[:2]})
+
+
+def spread_cost(exact: DeltaWingModel, roms: dict[int, DeltaWingModel], repeats: int = 2) -> None:
+    """Seconds per realization on 8 thicknesses within +-2 sigma at 27 m/s (some near
+    their own onset, marched longest, as in the study), exact and reduced alternately,
+    min of ``repeats``."""
+    h = THICKNESS + STD * np.linspace(-2.0, 2.0, 8)
+    x = {"velocity": np.full(h.size, 27.0), "thickness": h}
+    best: dict[int | str, float] = {}
+    settle = None
+    for _ in range(repeats):
+        for key, m in (("exact", exact), *roms.items()):
+            out, w = timed_evaluate(m, x)
+            best[key] = min(best.get(key, np.inf), w / h.size)
+            settle = out["settle_time"] if key == "exact" else settle
+    print(f"\n## cost, 8 thicknesses -2..2 sigma at 27 m/s (settle_time {np.round(settle, 1)})")
+    print("\n| aerodynamics | s / run | exact / this |\n|---|---:|---:|")
+    for key, v in best.items():
+        print(f"| {key if key == 'exact' else f'rom {key}'} | {v:.2f} | {best['exact'] / v:.2f} |")
 
 
 if __name__ == "__main__":
