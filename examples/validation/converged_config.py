@@ -4,6 +4,7 @@ Tables of docs/validation-coupled.md, "The converged configuration". Run from th
 repository root::
 
     python examples/validation/converged_config.py check    # sparse solver vs dense (exact)
+    python examples/validation/converged_config.py timing   # the same, time per solve
     python examples/validation/converged_config.py path     # dt and lattice at c = 0.34 m
     python examples/validation/converged_config.py flutter  # U_f, f_f vs each parameter
     python examples/validation/converged_config.py calib    # root_chord for the onset
@@ -14,11 +15,11 @@ The options are those of ``examples/attar_dowell_converged_1d.toml`` (``[model].
 Each table refines one parameter with the others at the chosen level. The linear flutter
 speed is that of :func:`uq_deltawing.flutter.flutter_point` (the same one-step matrix,
 :func:`~uq_deltawing.flutter.transition_matrix`, and the same growth rate: the largest real
-part of the oscillatory eigenvalues), but the eigenvalues come from shift-invert Arnoldi
-(the 12 nearest ``exp(2 pi i f0 dt)``, f0 = 21 Hz, near the flutter mode) instead of a
-dense solve: the matrix is sparse except its 2n structural rows, and its size (2400 to
-4800 wake and bound states here) makes ``numpy.linalg.eigvals`` take minutes per speed.
-``check`` compares the two.
+part of the oscillatory eigenvalues), on a 5-speed linear scan, with the library's
+shift-invert solve (``method = "shift-invert"``: the eigenvalues nearest the structural
+frequencies on the unit circle) instead of a dense one: the matrix is sparse except its
+2n structural and shed rows, and its size (2400 to 4800 wake and bound states here) makes
+``numpy.linalg.eigvals`` take minutes per speed. ``check`` compares the two.
 """
 
 from __future__ import annotations
@@ -30,8 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import optimize, sparse
-from scipy.sparse.linalg import eigs
+from scipy import optimize
 from uq_deltawing import flutter
 from uq_deltawing.geometry import THICKNESS
 from uq_deltawing.model import DeltaWingModel
@@ -51,17 +51,11 @@ def converged_options() -> dict[str, Any]:
         return dict(tomllib.load(f)["model"]["options"])
 
 
-def growth_rate(
-    lc: flutter.LinearCoupling, velocity: float, f0: float = 21.0
-) -> tuple[float, float]:
-    """Largest real part (1/s) of the oscillatory eigenvalues and its frequency (Hz)."""
-    dt = lc.step_length / velocity
-    t = sparse.csc_matrix(flutter.transition_matrix(lc, 1.0, THICKNESS, velocity).astype(complex))
-    mu = eigs(t, k=12, sigma=np.exp(2j * np.pi * f0 * dt), return_eigenvectors=False)
-    lam = np.log(mu[np.abs(mu) > 1e-12].astype(complex)) / dt
-    osc = lam[lam.imag > 1e-6]
-    i = int(np.argmax(osc.real))
-    return float(osc.real[i]), float(osc.imag[i] / (2 * np.pi))
+def growth_rate(lc: flutter.LinearCoupling, velocity: float) -> tuple[float, float]:
+    """Largest real part (1/s) of the oscillatory eigenvalues and its frequency (Hz), by
+    the library's shift-invert solve (:func:`uq_deltawing.flutter.critical_eigenvalue`)."""
+    lam = flutter.critical_eigenvalue(lc, 1.0, THICKNESS, velocity, method="shift-invert")
+    return lam.real, lam.imag / (2 * np.pi)
 
 
 def flutter_point(model: DeltaWingModel, lo: float = 15.0, hi: float = 45.0) -> tuple[float, float]:
@@ -99,20 +93,48 @@ def label(change: dict[str, Any]) -> str:
 
 
 def section_check() -> None:
-    print("## check: sparse shift-invert growth rate vs flutter.growth_rate (dense eigvals)")
+    print("## check: shift-invert growth rate and U_f vs the dense solve (numpy eigvals)")
     for opts in ({}, {"dt_factor": 0.5}):
         lc = DeltaWingModel(**opts).linear
         for u in (20.0, 24.0, 28.0, 31.0):
             fast = growth_rate(lc, u)[0]
-            dense = flutter.growth_rate(lc, 1.0, THICKNESS, u)
+            dense = flutter.growth_rate(lc, 1.0, THICKNESS, u, method="dense")
             print(
                 f"{label(opts) if opts else 'defaults':>16} U={u:4.1f}: sparse {fast:+.10f} dense {dense:+.10f} 1/s"
             )
         m = DeltaWingModel(**opts)
-        p = flutter.flutter_point(m.linear, 1.0, THICKNESS, u_min=10.0, u_max=60.0, n_scan=12)
+        kw: dict[str, Any] = {"u_min": 10.0, "u_max": 60.0, "n_scan": 12}
+        p = flutter.flutter_point(m.linear, 1.0, THICKNESS, method="dense", **kw)
+        q = flutter.flutter_point(m.linear, 1.0, THICKNESS, method="shift-invert", **kw)
         print(
-            f"{label(opts) if opts else 'defaults':>16} U_f: sparse {flutter_point(m)[0]:.3f}, dense {p.speed:.3f} m/s"
+            f"{label(opts) if opts else 'defaults':>16} U_f: sparse {flutter_point(m)[0]:.3f}, "
+            f"library sparse {q.speed:.6f}, dense {p.speed:.6f} m/s"
         )
+
+
+def section_timing() -> None:
+    """One growth rate and one flutter point on the converged options, dense vs sparse."""
+    m = DeltaWingModel(**converged_options())
+    lc = m.linear
+    print(f"## timing: converged options, {lc.n_states} states, one process")
+    for method in ("shift-invert", "dense"):
+        t0 = time.perf_counter()
+        r = flutter.growth_rate(lc, 1.0, THICKNESS, 27.0, method=method)
+        print(f"growth rate at 27 m/s, {method}: {r:+.10f} 1/s, {time.perf_counter() - t0:.2f} s")
+    for method in ("shift-invert", "dense"):
+        t0 = time.perf_counter()
+        p = flutter.flutter_point(lc, 1.0, THICKNESS, 20.0, 40.0, n_scan=5, method=method)
+        print(
+            f"flutter point (scan 20-40 m/s, 5 speeds, Brent 1e-4), {method}: "
+            f"U_f {p.speed:.6f} m/s, f_f {p.frequency_hz:.6f} Hz, {time.perf_counter() - t0:.1f} s",
+            flush=True,
+        )
+    t0 = time.perf_counter()
+    d = m.diagnostics()
+    print(
+        f"model.diagnostics() (auto, scan 5-200 m/s): U_f {d['linear_flutter_speed']:.6f} m/s, "
+        f"{time.perf_counter() - t0:.1f} s"
+    )
 
 
 def section_flutter() -> None:
@@ -167,7 +189,6 @@ def section_calib() -> None:
                 break
             slope = -1.56 if len(cs) < 2 else np.log(ufs[-1] / ufs[-2]) / np.log(cs[-1] / cs[-2])
             cs.append(cs[-1] * (TARGET_ONSET / ufs[-1]) ** (1.0 / slope))
-        # not m.diagnostics(): its flutter speed is the dense solve
         freqs = np.round(m.plate.frequencies_hz[:3], 3)
         print(f"{modes} modes, root_chord {cs[-1]:.5f} m: natural frequencies (Hz) {freqs}")
 
@@ -233,6 +254,7 @@ def section_modes() -> None:
 
 SECTIONS = {
     "check": section_check,
+    "timing": section_timing,
     "path": section_path,
     "flutter": section_flutter,
     "calib": section_calib,

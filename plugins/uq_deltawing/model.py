@@ -534,16 +534,22 @@ class DeltaWingModel(Model):
             np.asarray(thickness, dtype=float),
             np.asarray(youngs_modulus, dtype=float),
             YOUNGS_MODULUS,
+            method="auto",
         )
 
     # -- reporting ------------------------------------------------------------------------
     def diagnostics(self, inputs: Mapping[str, float] | None = None) -> dict[str, Any]:
-        """Frequencies, lift slope, linear flutter speed and frequency at ``inputs``."""
+        """Frequencies, lift slope, linear flutter speed and frequency at ``inputs``.
+
+        The flutter point takes the dense eigenvalue solve on small lattices and
+        shift-invert Arnoldi on large ones (``method = "auto"`` of
+        :func:`uq_deltawing.flutter.flutter_point`).
+        """
         batch = self.prepare_inputs({k: [v] for k, v in (inputs or {}).items()})
         h = float(batch["thickness"][0])
         E = float(batch["youngs_modulus"][0])
         s = float(self.plate.scale(h, E))
-        fp = flutter.flutter_point(self.linear, s, h)
+        fp = flutter.flutter_point(self.linear, s, h, method="auto")
         g = self.geometry
         return {
             "natural_frequencies_hz": (np.asarray(self.plate.frequencies_hz) * s).tolist(),
