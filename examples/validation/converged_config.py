@@ -5,6 +5,7 @@ repository root::
 
     python examples/validation/converged_config.py check    # sparse solver vs dense (exact)
     python examples/validation/converged_config.py timing   # the same, time per solve
+    python examples/validation/converged_config.py crossover # dense vs sparse vs states
     python examples/validation/converged_config.py path     # dt and lattice at c = 0.34 m
     python examples/validation/converged_config.py flutter  # U_f, f_f vs each parameter
     python examples/validation/converged_config.py calib    # root_chord for the onset
@@ -137,6 +138,32 @@ def section_timing() -> None:
     )
 
 
+def section_crossover() -> None:
+    """Time per growth rate, dense vs shift-invert, as the states grow (``auto``'s limit)."""
+    print("## crossover: seconds per growth rate at 27 m/s (best of 3), one process")
+    print("| options | states | dense (s) | shift-invert (s) | dense / shift-invert |")
+    print("|---|---|---|---|---|")
+    cases: list[dict[str, Any]] = []
+    for dtf in (1.0, 0.5, 0.375, 0.25):
+        cases += [{"dt_factor": dtf}, {"dt_factor": dtf, "n_out_of_plane": 10}]
+    for opts in cases:
+        lc = DeltaWingModel(**opts).linear
+        flutter.growth_rate(lc, 1.0, THICKNESS, 27.0, method="shift-invert")  # warm-up
+        t = {}
+        for method in ("dense", "shift-invert"):
+            best = np.inf
+            for _ in range(3):
+                t0 = time.perf_counter()
+                flutter.growth_rate(lc, 1.0, THICKNESS, 27.0, method=method)
+                best = min(best, time.perf_counter() - t0)
+            t[method] = best
+        print(
+            f"| {label(opts)} | {lc.n_states} | {t['dense']:.3f} | "
+            f"{t['shift-invert']:.3f} | {t['dense'] / t['shift-invert']:.2f} |",
+            flush=True,
+        )
+
+
 def section_flutter() -> None:
     base = converged_options()
     print("## flutter: linear U_f, f_f at the mean plate; one parameter refined at a time")
@@ -255,6 +282,7 @@ def section_modes() -> None:
 SECTIONS = {
     "check": section_check,
     "timing": section_timing,
+    "crossover": section_crossover,
     "path": section_path,
     "flutter": section_flutter,
     "calib": section_calib,

@@ -18,11 +18,15 @@ Solvers (``method``): ``"dense"`` takes all eigenvalues (``numpy.linalg.eigvals`
 frequencies (and of the previous speed's critical frequency): shift-invert Arnoldi
 (``scipy.sparse.linalg.eigs``, a sparse LU of ``T - sigma I``) on the sparse one-step
 matrix, whose only dense rows are the 2n structural and the n_spanwise shed-circulation
-rows. ``"auto"`` is dense up to :data:`DENSE_MAX_STATES` states. Shift-invert can only
-miss the most unstable eigenvalue if it lies farther from every shift than the
-:data:`EIGS_PER_SHIFT`-th nearest eigenvalue to that shift, i.e. an instability at a
-frequency far from every structural one (the convecting wake has none; the tests compare
-both solvers on small lattices over the whole speed range).
+rows. ``"auto"`` is dense up to :data:`DENSE_MAX_STATES` states. Every eigenvalue within
+the disk about a shift that holds the :data:`EIGS_PER_SHIFT` nearest is found, and the
+disks are made to overlap along the unit circle (a shift is added in any gap), so
+shift-invert misses the most unstable eigenvalue only if that lies outside the band they
+cover about the arc of the structural frequencies: farther off the unit circle than the
+smallest disk radius r (a growth or decay rate above about ``r / dt``; r is 0.02 to 0.07
+at the converged options, i.e. hundreds of 1/s), or at a frequency beyond the highest
+structural one plus ``r / (2 pi dt)``. Flutter, a structural branch crossing the circle,
+lies inside; the tests compare both solvers on small lattices over 5-200 m/s.
 
 Scaling: in reduced time the system depends on U only through ``omega s L / U`` and on h
 through the mass ratio, so ``U_f(h, E) = sqrt(E / E_ref) U_f(h, E_ref)`` exactly; the
@@ -185,19 +189,36 @@ def shifts(
     return np.exp(1j * np.array(kept))
 
 
-def _shift_invert(t: sparse.csc_matrix, sigmas: Array) -> Array:
-    """The :data:`EIGS_PER_SHIFT` eigenvalues nearest each shift (duplicates merged)."""
+def _shift_invert(t: sparse.csc_matrix, sigmas: Array, max_extra: int = 16) -> Array:
+    """The :data:`EIGS_PER_SHIFT` eigenvalues nearest each unit-circle shift, merged.
+
+    All eigenvalues inside the disk of each shift (radius: its farthest one found) are
+    found. Where two neighbouring disks do not overlap on the unit circle a shift is added
+    between them (at most ``max_extra``), so the disks cover one band about the arc from
+    the lowest to the highest shift.
+    """
     N = t.shape[0]
     k = min(EIGS_PER_SHIFT, N - 2)
     # a fixed start vector: ARPACK's own random one changes from call to call
     v0 = np.random.default_rng(0).standard_normal(N).astype(complex)
     tc = t.astype(complex)
     found: list[complex] = []
-    for sigma in sigmas:
-        mu = eigs(tc, k=k, sigma=sigma, v0=v0, return_eigenvectors=False)
-        for m in mu:
-            if all(abs(m - f) > 1e-10 * max(1.0, abs(m)) for f in found):
-                found.append(complex(m))
+    disks: list[tuple[float, float]] = []  # (angle, radius)
+    todo = [complex(x) for x in sigmas]
+    extra = 0
+    while todo:
+        for sigma in todo:
+            mu = eigs(tc, k=k, sigma=sigma, v0=v0, return_eigenvectors=False)
+            disks.append((float(np.angle(sigma)), float(np.abs(mu - sigma).max())))
+            for m in mu:
+                if all(abs(m - f) > 1e-10 * max(1.0, abs(m)) for f in found):
+                    found.append(complex(m))
+        disks.sort()
+        todo = []
+        for (a0, r0), (a1, r1) in zip(disks[:-1], disks[1:], strict=True):
+            if 2.0 * np.sin(0.5 * (a1 - a0)) > r0 + r1 and extra < max_extra:
+                todo.append(complex(np.exp(0.5j * (a0 + a1))))
+                extra += 1
     return np.array(found, dtype=complex)
 
 

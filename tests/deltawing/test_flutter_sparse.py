@@ -94,3 +94,15 @@ def test_bad_method_is_one_line_input_error(lc, call):
         getattr(flutter, call)(*args, method="sparse")
     msg = str(err.value)
     assert "\n" not in msg and "shift-invert" in msg
+
+
+def test_shift_invert_fills_gaps_between_far_shifts(lc):
+    """Two shifts far apart on the unit circle: a shift is added in the gap, so the
+    eigenvalues nearest its middle are found too."""
+    t = flutter.sparse_transition_matrix(lc, 1.0, H, 27.0)
+    found = flutter._shift_invert(t, np.exp(1j * np.array([0.1, 2.5])))
+    mu = np.linalg.eigvals(t.toarray())
+    middle = mu[np.argsort(np.abs(mu - np.exp(1.3j)))[:5]]
+    for m in middle:
+        assert np.min(np.abs(found - m)) < 1e-9
+    assert found.size > 2 * flutter.EIGS_PER_SHIFT
