@@ -42,7 +42,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 from scipy import optimize, sparse
-from scipy.sparse.linalg import eigs
+from scipy.sparse.linalg import ArpackNoConvergence, eigs
 
 from uqcore.options import as_choice
 
@@ -208,7 +208,11 @@ def _shift_invert(t: sparse.csc_matrix, sigmas: Array, max_extra: int = 16) -> A
     extra = 0
     while todo:
         for sigma in todo:
-            mu = eigs(tc, k=k, sigma=sigma, v0=v0, return_eigenvectors=False)
+            try:
+                mu = eigs(tc, k=k, sigma=sigma, v0=v0, return_eigenvectors=False)
+            except ArpackNoConvergence:  # a larger Krylov space, once
+                ncv = min(N - 1, 4 * k + 1)
+                mu = eigs(tc, k=k, sigma=sigma, v0=v0, ncv=ncv, return_eigenvectors=False)
             disks.append((float(np.angle(sigma)), float(np.abs(mu - sigma).max())))
             for m in mu:
                 if all(abs(m - f) > 1e-10 * max(1.0, abs(m)) for f in found):
