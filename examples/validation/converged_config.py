@@ -5,6 +5,7 @@ repository root::
 
     python examples/validation/converged_config.py check    # sparse solver vs dense (exact)
     python examples/validation/converged_config.py timing   # the same, time per solve
+    python examples/validation/converged_config.py timing_diag # diagnostics(), both
     python examples/validation/converged_config.py crossover # dense vs sparse vs states
     python examples/validation/converged_config.py path     # dt and lattice at c = 0.34 m
     python examples/validation/converged_config.py flutter  # U_f, f_f vs each parameter
@@ -130,12 +131,26 @@ def section_timing() -> None:
             f"U_f {p.speed:.6f} m/s, f_f {p.frequency_hz:.6f} Hz, {time.perf_counter() - t0:.1f} s",
             flush=True,
         )
-    t0 = time.perf_counter()
-    d = m.diagnostics()
-    print(
-        f"model.diagnostics() (auto, scan 5-200 m/s): U_f {d['linear_flutter_speed']:.6f} m/s, "
-        f"{time.perf_counter() - t0:.1f} s"
-    )
+
+
+def section_timing_diag() -> None:
+    """``model.diagnostics()`` on the converged options: auto (shift-invert) vs dense."""
+    m = DeltaWingModel(**converged_options())
+    m.linear  # noqa: B018 - build it outside the timing
+    print(f"## timing_diag: model.diagnostics(), {m.linear.n_states} states, one process")
+    auto_limit = flutter.DENSE_MAX_STATES
+    try:
+        for limit in (auto_limit, 10**9):  # the second: dense at any size
+            flutter.DENSE_MAX_STATES = limit
+            t0 = time.perf_counter()
+            d = m.diagnostics()
+            print(
+                f"diagnostics, DENSE_MAX_STATES={limit}: U_f {d['linear_flutter_speed']:.6f} m/s, "
+                f"f_f {d['flutter_frequency_hz']:.6f} Hz, {time.perf_counter() - t0:.1f} s",
+                flush=True,
+            )
+    finally:
+        flutter.DENSE_MAX_STATES = auto_limit
 
 
 def section_crossover() -> None:
@@ -282,6 +297,7 @@ def section_modes() -> None:
 SECTIONS = {
     "check": section_check,
     "timing": section_timing,
+    "timing_diag": section_timing_diag,
     "crossover": section_crossover,
     "path": section_path,
     "flutter": section_flutter,

@@ -50,8 +50,10 @@ Array = NDArray[np.float64]
 
 #: The eigenvalue solvers of :func:`eigen` and everything built on it.
 METHODS = ("auto", "dense", "shift-invert")
-#: ``method = "auto"`` solves densely up to this many states (wake, bound and structural).
-DENSE_MAX_STATES = 600
+#: ``method = "auto"`` solves densely up to this many states (wake, bound and structural):
+#: below about 400 (3 modes) to 700 (10 modes) dense is faster, and at 800 it takes about
+#: 0.5 s per speed (``examples/validation/converged_config.py crossover``).
+DENSE_MAX_STATES = 800
 #: Eigenvalues shift-invert Arnoldi finds per shift (the nearest to it).
 EIGS_PER_SHIFT = 10
 
