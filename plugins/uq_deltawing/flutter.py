@@ -38,6 +38,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -342,7 +343,7 @@ def flutter_speeds(
     youngs_modulus_ref: float,
     max_exact: int = 12,
     method: str = "auto",
-    **kw: float,
+    **kw: Any,
 ) -> tuple[Array, Array]:
     """Per-sample linear flutter speed and frequency for arrays of (h, E).
 

@@ -128,7 +128,8 @@ class DeltaWingModel(Model):
         Initial tip deflection over h, in the first mode shape (at rest otherwise).
     compute_flutter
         Also return ``flutter_speed`` and ``flutter_frequency_hz`` per sample (linear
-        eigenvalue analysis, a few seconds per distinct thickness, at most 12 solves per
+        eigenvalue analysis, a few seconds per distinct thickness at the paper's lattice, about
+        25 s on the converged one (sparse shift-invert beyond 800 states), at most 12 solves per
         batch (Chebyshev interpolation in h beyond); off by default so that
         ``evaluate`` stays a pure time march).
     record_history
