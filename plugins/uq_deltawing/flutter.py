@@ -102,8 +102,11 @@ class LinearCoupling:
         return sparse.csr_matrix(np.asarray(self.A, dtype=float))
 
 
-def transition_matrix(lc: LinearCoupling, scale: float, thickness: float, velocity: float) -> Array:
-    """One-step transition matrix of ``[z; x]`` for one sample (h, s, U)."""
+def _structural_blocks(
+    lc: LinearCoupling, scale: float, thickness: float, velocity: float
+) -> tuple[float, Array, Array, Array]:
+    """The step ``dt`` and the blocks of one sample's coupled step: the structural
+    state matrix ``F``, the load input ``G`` and the aerodynamic input map ``T``."""
     n = lc.n_modes
     U, h, s = float(velocity), float(thickness), float(scale)
     dt = lc.step_length / U
@@ -118,6 +121,13 @@ def transition_matrix(lc: LinearCoupling, scale: float, thickness: float, veloci
     T = np.zeros((1 + 2 * n, 2 * n))
     T[1 : 1 + n, :n] = h * np.eye(n)
     T[1 + n :, n:] = (h / U) * np.eye(n)
+    return dt, F, G, T
+
+
+def transition_matrix(lc: LinearCoupling, scale: float, thickness: float, velocity: float) -> Array:
+    """One-step transition matrix of ``[z; x]`` for one sample (h, s, U)."""
+    n = lc.n_modes
+    dt, F, G, T = _structural_blocks(lc, scale, thickness, velocity)
     A, B, C, D = (np.asarray(a, dtype=float) for a in (lc.A, lc.B, lc.C, lc.D))
     nx = A.shape[0]
     half = 0.5 * dt
@@ -135,19 +145,7 @@ def sparse_transition_matrix(
 ) -> sparse.csc_matrix:
     """:func:`transition_matrix` as a sparse matrix, built without the dense ``A``."""
     n = lc.n_modes
-    U, h, s = float(velocity), float(thickness), float(scale)
-    dt = lc.step_length / U
-    g = lc.load_factor * U**2 / h**2
-    w = np.asarray(lc.omega, dtype=float) * s
-    F = np.zeros((2 * n, 2 * n))
-    F[:n, n:] = np.eye(n)
-    F[n:, :n] = -np.diag(w**2)
-    F[n:, n:] = -np.diag(2.0 * lc.damping_ratio * w)
-    G = np.zeros((2 * n, n))
-    G[n:] = g * np.eye(n)
-    T = np.zeros((1 + 2 * n, 2 * n))
-    T[1 : 1 + n, :n] = h * np.eye(n)
-    T[1 + n :, n:] = (h / U) * np.eye(n)
+    dt, F, G, T = _structural_blocks(lc, scale, thickness, velocity)
     A = lc.sparse_A
     B, C, D = (np.asarray(a, dtype=float) for a in (lc.B, lc.C, lc.D))
     half = 0.5 * dt
