@@ -35,6 +35,7 @@ from sklearn.utils.validation import has_fit_parameter
 
 from uq_surrogates._validation import check_fit_data, check_region_params
 from uq_surrogates.change_point import search_level
+from uq_surrogates.logistic import logistic_classifier
 from uq_surrogates.quadratic import QuadraticResponseSurface, monomial_powers, polynomial_features
 from uq_surrogates.regions import (
     AnchoredObjective,
@@ -417,17 +418,14 @@ class ChangeSurface(TwoRegionSurrogate):
     def _logistic_direction(
         self, V: NDArray[np.float64], region2: NDArray[np.bool_]
     ) -> NDArray[np.float64]:
-        from sklearn.linear_model import LogisticRegression
-
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ConvergenceWarning)
-            clf = LogisticRegression(C=float(self.C), max_iter=10_000).fit(V, region2)
+            clf = logistic_classifier(self.C).fit(V, region2)
         w = clf.coef_[0]
         norm = np.linalg.norm(w)
         return w / norm if norm > 0 else np.eye(V.shape[1])[0]
 
     def _fit_classifier(self, V: NDArray[np.float64], region2: NDArray[np.bool_]) -> None:
-        from sklearn.linear_model import LogisticRegression
         from sklearn.svm import LinearSVC
 
         self.powers_ = monomial_powers(V.shape[1], int(self.classifier_degree))
@@ -439,9 +437,9 @@ class ChangeSurface(TwoRegionSurrogate):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ConvergenceWarning)
             if self.classifier == "logistic":
-                clf = LogisticRegression(C=float(self.C), max_iter=10_000)
-            else:
-                clf = LinearSVC(C=float(self.C), max_iter=100_000)
+                clf = logistic_classifier(self.C)
+            else:  # seeded: liblinear otherwise draws its shuffling seed from numpy's global RNG
+                clf = LinearSVC(C=float(self.C), max_iter=100_000, random_state=0)
             clf.fit(Fs, region2)
         # decision = Fs @ coef + intercept; the boundary is decision(V) = level
         self.direction_ = clf.coef_[0].astype(float)

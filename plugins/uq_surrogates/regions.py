@@ -43,10 +43,10 @@ def committee_votes(
     """Region-2 votes on the rows of ``Fc`` of logistic classifiers on bootstrap resamples.
 
     Each of ``size`` resamples (seeded, so the votes are deterministic) of the training
-    features ``F`` and classes ``region2`` refits ``LogisticRegression(C)``; a resample
+    features ``F`` and classes ``region2`` refits the logistic classifier of :mod:`uq_surrogates.logistic`; a resample
     with one class only is skipped. Returns a (members, len(Fc)) boolean array.
     """
-    from sklearn.linear_model import LogisticRegression
+    from uq_surrogates.logistic import logistic_classifier
 
     rng = np.random.default_rng(0)
     votes = []
@@ -56,8 +56,7 @@ def committee_votes(
             continue
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            clf = LogisticRegression(C=float(C), max_iter=10_000)
-            clf.fit(F[idx], region2[idx])
+            clf = logistic_classifier(C).fit(F[idx], region2[idx])
         votes.append(clf.decision_function(Fc) > 0)
     return np.array(votes, dtype=bool).reshape(len(votes), len(Fc))
 
