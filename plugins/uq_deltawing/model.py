@@ -163,6 +163,13 @@ class DeltaWingModel(Model):
         States of the reduced aerodynamics (``aero = "rom"`` only), from 1 to the order
         of the exact recursion; default 24. Counts above the numerical minimal order of the
         recursion give that order.
+    time_scheme
+        Time discretization of the vortex lattice: ``"paper"`` (the default; first order in
+        ``dt_factor``) or ``"second-order"`` (3-point dGamma/dt in the unsteady Bernoulli
+        term and the shed vortex half a step behind the trailing-edge ring;
+        ``docs/aerodynamics.md``); ``"bdf2-load"`` and ``"mid-step-wake"`` are each half of
+        it alone (for the order study). The march, the flutter analysis and the ROM all
+        take it through the recursion.
     """
 
     name = "delta-wing"
@@ -215,6 +222,7 @@ class DeltaWingModel(Model):
         saturation_floor: float = 1e-4,
         aero: str = "exact",
         rom_states: int | None = None,
+        time_scheme: str = "paper",
     ) -> None:
         o = "options."
         self.root_chord = as_float(root_chord, o + "root_chord", low=0.0, low_open=True)
@@ -261,6 +269,9 @@ class DeltaWingModel(Model):
         self.mesh = as_optional(mesh, as_int, o + "mesh", low=2, high=MAX_MESH)
         self.inplane = as_choice(inplane, o + "inplane", ("modes", "full"))
         self.kernel = as_choice(kernel, o + "kernel", coupled.KERNELS)
+        from uq_deltawing.vlm import TIME_SCHEMES
+
+        self.time_scheme = as_choice(time_scheme, o + "time_scheme", TIME_SCHEMES)
         # the option ``aero`` is held as ``aero_kind``: ``self.aero`` is the recursion itself
         self.aero_kind = as_choice(aero, o + "aero", AERO_MODELS)
         if self.aero_kind == "exact" and rom_states is not None:
@@ -357,12 +368,15 @@ class DeltaWingModel(Model):
         if self.aero_kind == "exact":
             opts.pop("aero")
             opts.pop("rom_states")
+        if self.time_scheme == "paper":
+            opts.pop("time_scheme")
         return opts
 
     @property
     def exact_order(self) -> int:
         """States of the exact aerodynamic recursion: the ``1 + 2n`` previous inputs and
-        ``n_wake + 1`` shed trailing-edge rows (the upper bound of ``rom_states``)."""
+        ``n_wake + 1`` shed trailing-edge rows (the upper bound of ``rom_states``); with the
+        3-point dGamma/dt one row more, each with ``n`` projected input entries besides."""
         from uq_deltawing.vlm import delta_wing_lattice
         from uq_deltawing.wake import n_wake_rows
 
@@ -370,6 +384,10 @@ class DeltaWingModel(Model):
         n_wake = n_wake_rows(
             self.wake_chords, lat.reference_chord, self.dt_factor * lat.root_panel_chord
         )
+        if self.time_scheme in ("second-order", "bdf2-load"):
+            return (
+                1 + 2 * self.n_out_of_plane + (n_wake + 2) * (lat.n_spanwise + self.n_out_of_plane)
+            )
         return 1 + 2 * self.n_out_of_plane + (n_wake + 1) * lat.n_spanwise
 
     # -- precomputation (cached per instance; modes and influence matrices on disk) -------
@@ -403,7 +421,12 @@ class DeltaWingModel(Model):
         from uq_deltawing.vlm import UnsteadyVLM, delta_wing_lattice
 
         lattice = delta_wing_lattice(self.root_chord, self.n_chordwise, self.n_spanwise)
-        return UnsteadyVLM(lattice, wake_chords=self.wake_chords, dt_factor=self.dt_factor)
+        return UnsteadyVLM(
+            lattice,
+            wake_chords=self.wake_chords,
+            dt_factor=self.dt_factor,
+            time_scheme=self.time_scheme,
+        )
 
     @cached_property
     def exact_aero(self) -> Any:

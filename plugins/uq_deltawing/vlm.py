@@ -33,10 +33,11 @@ from uq_deltawing.lattice import (
     rectangular_lattice,
     trapezoid_lattice,
 )
-from uq_deltawing.wake import FAR_WAKES, n_wake_rows, wake_rings
+from uq_deltawing.wake import FAR_WAKES, buffer_rings, n_wake_rows, wake_rings
 from uqcore.errors import UQInputError
 
 __all__ = [
+    "TIME_SCHEMES",
     "AeroRecursion",
     "AeroState",
     "Lattice",
@@ -48,6 +49,17 @@ __all__ = [
     "thin_plate_spline_matrix",
     "trapezoid_lattice",
 ]
+
+
+#: Time discretizations of the vortex lattice (see :class:`UnsteadyVLM`): ``"paper"``
+#: (Attar & Dowell 2006, first order in the step), ``"second-order"``, and its two parts
+#: alone, ``"bdf2-load"`` and ``"mid-step-wake"`` (for the order study,
+#: ``examples/validation/time_order.py``).
+TIME_SCHEMES = ("paper", "second-order", "bdf2-load", "mid-step-wake")
+#: dGamma/dt of the unsteady Bernoulli term: coefficients of gamma_k, gamma_{k-1},
+#: gamma_{k-2} (times 1/dt): the backward difference and the 3-point one (BDF2).
+_BACKWARD = (1.0, -1.0, 0.0)
+_BDF2 = (1.5, -2.0, 0.5)
 
 
 def _positive(field_name: str, value: object) -> float:
@@ -110,6 +122,18 @@ class UnsteadyVLM:
     far_wake
         ``"drop"`` (the paper's truncated wake) or ``"semi-infinite"`` (oldest row lumped
         into a horseshoe whose legs run far downstream).
+    time_scheme
+        ``"paper"`` (the default): ``dGamma/dt`` of the unsteady Bernoulli term by the
+        backward difference ``gamma_k - gamma_{k-1}`` (centred at k - 1/2, not at k where
+        the Kutta-Joukowski term and the boundary condition are), and the newest shed
+        vortex at the trailing segment of the trailing-edge ring (the circulation shed
+        over the step, which left the edge half a step ago on average). Both lag the load
+        by half a step: first order in ``dt_factor``. ``"second-order"``: the 3-point
+        backward difference ``(3 gamma_k - 4 gamma_{k-1} + gamma_{k-2}) / 2`` and the wake
+        half a step farther downstream (the trailing-edge ring stretched by ``U dt / 2``,
+        so every shed vortex sits at the middle of its step's path; Katz & Plotkin sec.
+        13.12 place it at 0.2-0.3 U dt); ``"bdf2-load"`` and ``"mid-step-wake"`` are each
+        part alone.
     """
 
     def __init__(
@@ -120,6 +144,7 @@ class UnsteadyVLM:
         symmetric: bool = True,
         *,
         far_wake: str = "drop",
+        time_scheme: str = "paper",
     ) -> None:
         if not isinstance(lattice, Lattice):
             raise UQInputError(
@@ -133,6 +158,17 @@ class UnsteadyVLM:
             raise UQInputError(
                 "far_wake", f"unknown far-wake model {far_wake!r}", f"use one of {FAR_WAKES}"
             )
+        if time_scheme not in TIME_SCHEMES:
+            raise UQInputError(
+                "time_scheme",
+                f"unknown time scheme {time_scheme!r}",
+                f"use one of {', '.join(TIME_SCHEMES)}",
+            )
+        self.time_scheme = time_scheme
+        #: coefficients of gamma_k, gamma_{k-1}, gamma_{k-2} in dGamma/dt * dt
+        self.ddt = _BDF2 if time_scheme in ("second-order", "bdf2-load") else _BACKWARD
+        #: newest wake row's leading segment behind the trailing-edge rings, in steps
+        self.wake_offset = 0.5 if time_scheme in ("second-order", "mid-step-wake") else 0.0
         if symmetric and not lattice.is_half:
             raise UQInputError(
                 "symmetric",
@@ -151,7 +187,12 @@ class UnsteadyVLM:
         self.bound_influence = ds * ring_downwash(
             lattice.collocation, lattice.rings, self.symmetric, self._core
         )
-        rings = wake_rings(lattice, ds, self.n_wake, far_wake)
+        if self.wake_offset:  # the stretched trailing-edge rings carry gamma_TE too
+            buf = buffer_rings(lattice, self.wake_offset * ds)
+            self.bound_influence[:, lattice.trailing_edge] += ds * ring_downwash(
+                lattice.collocation, buf, self.symmetric, self._core
+            )
+        rings = wake_rings(lattice, ds, self.n_wake, far_wake, self.wake_offset)
         aw = ds * ring_downwash(
             lattice.collocation, rings.reshape(-1, 4, 2), self.symmetric, self._core
         )
@@ -225,14 +266,19 @@ class UnsteadyVLM:
         lead_x = np.zeros(0)  # downstream offset of each wake row's leading segment
         gw = np.zeros((0, ns))
         g_prev = np.zeros(lat.n_panels)
+        g_prev2 = np.zeros(lat.n_panels)
+        c0, c1, c2 = self.ddt
+        lead0 = self.wake_offset * ds
         gam = np.empty_like(al)
         dcp = np.empty_like(al)
         rings = np.zeros((0, ns, 4, 2))
         for k in range(al.shape[0]):
             if k > 0:  # convect, shed, truncate
-                lead_x = np.concatenate([[0.0], lead_x + ds])[: self.n_wake]
+                lead_x = np.concatenate([[lead0], lead_x + ds])[: self.n_wake]
                 gw = np.concatenate([g_prev[lat.trailing_edge][None], gw])[: self.n_wake]
             trail_x = lead_x + ds
+            if lead0 and self.far_wake == "drop" and lead_x.size == self.n_wake:
+                trail_x[-1] -= lead0  # the wake still ends n_wake step lengths behind
             if self.far_wake == "semi-infinite" and lead_x.size == self.n_wake:
                 trail_x[-1] = lead_x[-1] + 1.0e5 * lat.reference_chord
             sl = np.stack([lead_x, np.zeros_like(lead_x)], -1)[:, None]
@@ -246,8 +292,11 @@ class UnsteadyVLM:
                 rhs -= ds * aw @ gw.ravel()
             g = self.solve_bound(rhs)
             gam[k] = g
-            dcp[k] = self.kinematic_load @ g + 2.0 * (g - g_prev)
-            g_prev = g
+            if c2:
+                dcp[k] = self.kinematic_load @ g + 2.0 * (c0 * g + c1 * g_prev + c2 * g_prev2)
+            else:  # the paper's backward difference, bit for bit
+                dcp[k] = self.kinematic_load @ g + 2.0 * (g - g_prev)
+            g_prev2, g_prev = g_prev, g
         return PanelHistory(gamma_bound=gam, dcp=dcp, gamma_wake=gw, wake_rings=rings)
 
     # ---- reduced form -----------------------------------------------------------------
@@ -343,29 +392,54 @@ class AeroRecursion:
         lat = vlm.lattice
         te = lat.trailing_edge
         nw, ns = vlm.n_wake, lat.n_spanwise
+        c0, c1, c2 = vlm.ddt
         self.n_inputs = input_angles.shape[1]
         self.n_outputs = output_weights.shape[1]
         self.n_spanwise = ns
-        self.n_delays = nw + 1
+        r = self.n_outputs
         m_u = vlm.solve_bound(input_angles)  # (n, m)
         m_w = vlm.solve_bound(np.concatenate(list(vlm.wake_influence), axis=1))  # (n, nw*ns)
         m_w = m_w.reshape(lat.n_panels, nw, ns)
-        h = output_weights.T @ (vlm.kinematic_load + 2.0 * np.eye(lat.n_panels))  # (r, n)
-        w2 = 2.0 * output_weights.T
-        L = self.n_delays
-        c_delay = np.zeros((L, self.n_outputs, ns))  # C_d for d = 1..L
-        c_delay[:nw] -= np.einsum("rn,nds->drs", h, m_w)
-        c_delay[1:] += np.einsum("rn,nds->drs", w2, m_w)
-        t_delay = np.zeros((L, ns, ns))  # shed g_k = T_u u_k - sum_d T_d g_{k-d}
-        t_delay[:nw] = m_w[te].transpose(1, 0, 2)
-        self.d_u = h @ m_u  # (r, m)
-        self.c_u = -w2 @ m_u  # (r, m)
+        if not c2:  # the paper's backward difference, bit for bit
+            self.n_entries = ns
+            self.n_delays = nw + 1
+            h = output_weights.T @ (vlm.kinematic_load + 2.0 * np.eye(lat.n_panels))  # (r, n)
+            w2 = 2.0 * output_weights.T
+            L = self.n_delays
+            c_delay = np.zeros((L, r, ns))  # C_d for d = 1..L
+            c_delay[:nw] -= np.einsum("rn,nds->drs", h, m_w)
+            c_delay[1:] += np.einsum("rn,nds->drs", w2, m_w)
+            t_delay = np.zeros((L, ns, ns))  # shed g_k = T_u u_k - sum_d T_d g_{k-d}
+            t_delay[:nw] = m_w[te].transpose(1, 0, 2)
+            self.d_u = h @ m_u  # (r, m)
+            self.c_u = -w2 @ m_u  # (r, m)
+            self.t_u = m_u[te]  # (ns, m)
+        else:
+            # 3-point dGamma/dt: y_k also takes gamma_{k-2}; its input part
+            # 2 c2 W^T M_u u_{k-2} rides along in the delay line as r extra entries
+            # q_k = W^T M_u u_k per block (coefficient 2 c2 at delay 2)
+            ne = ns + r
+            self.n_entries = ne
+            self.n_delays = L = nw + 2
+            h0 = output_weights.T @ (vlm.kinematic_load + 2.0 * c0 * np.eye(lat.n_panels))
+            h1 = 2.0 * c1 * output_weights.T
+            h2 = 2.0 * c2 * output_weights.T
+            c_delay = np.zeros((L, r, ne))
+            c_delay[:nw, :, :ns] -= np.einsum("rn,nds->drs", h0, m_w)
+            c_delay[1 : nw + 1, :, :ns] -= np.einsum("rn,nds->drs", h1, m_w)
+            c_delay[2:, :, :ns] -= np.einsum("rn,nds->drs", h2, m_w)
+            c_delay[1, :, ns:] = 2.0 * c2 * np.eye(r)
+            t_delay = np.zeros((L, ne, ne))
+            t_delay[:nw, :ns, :ns] = m_w[te].transpose(1, 0, 2)
+            self.d_u = h0 @ m_u
+            self.c_u = h1 @ m_u
+            self.t_u = np.concatenate([m_u[te], output_weights.T @ m_u])  # (ne, m)
         self.c_delay = c_delay
-        self.t_u = m_u[te]  # (ns, m)
         self.t_delay = t_delay
+        ne = self.n_entries
         # window is oldest first: window block i holds delay L - i
-        c_win = c_delay[::-1].transpose(0, 2, 1).reshape(L * ns, -1)
-        t_win = t_delay[::-1].transpose(0, 2, 1).reshape(L * ns, ns)
+        c_win = c_delay[::-1].transpose(0, 2, 1).reshape(L * ne, -1)
+        t_win = t_delay[::-1].transpose(0, 2, 1).reshape(L * ne, ne)
         # one pass over the delay line per step gives both the free output and free shed
         self._ct_win = np.ascontiguousarray(np.concatenate([c_win, -t_win], axis=1))
         self._du_t = np.ascontiguousarray(self.d_u.T)
@@ -375,7 +449,7 @@ class AeroRecursion:
     @property
     def n_states(self) -> int:
         """Dimension of the state vector of :meth:`dense`."""
-        return self.n_inputs + self.n_delays * self.n_spanwise
+        return self.n_inputs + self.n_delays * self.n_entries
 
     def _inputs(self, u: np.ndarray, batch: int | None = None) -> np.ndarray:
         u = np.asarray(u, dtype=float)
@@ -397,7 +471,7 @@ class AeroRecursion:
         """State at rest with no wake, or (with ``u0``) the steady state for the constant input u0."""
         if isinstance(batch, bool) or not isinstance(batch, int | np.integer) or batch < 1:
             raise UQInputError("batch", f"must be a positive integer, got {batch!r}", "use e.g. 1")
-        L, ns = self.n_delays, self.n_spanwise
+        L, ns = self.n_delays, self.n_entries
         buf = np.zeros((batch, 2 * L, ns))
         u_prev = np.zeros((batch, self.n_inputs))
         if u0 is not None:
@@ -444,7 +518,7 @@ class AeroRecursion:
         ``x = [u_{k-1}, g_{k-1}, ..., g_{k-L}]``; eigenvalues of A (with the structure
         closed around it) are the discrete-time poles for flutter analysis.
         """
-        m, ns, L = self.n_inputs, self.n_spanwise, self.n_delays
+        m, ns, L = self.n_inputs, self.n_entries, self.n_delays
         nx = self.n_states
         a = np.zeros((nx, nx))
         b = np.zeros((nx, m))

@@ -17,7 +17,7 @@ import numpy as np
 from uq_deltawing.lattice import Lattice
 from uqcore.errors import UQInputError
 
-__all__ = ["FAR_WAKES", "n_wake_rows", "wake_rings"]
+__all__ = ["FAR_WAKES", "buffer_rings", "n_wake_rows", "wake_rings"]
 
 FAR_WAKES = ("drop", "semi-infinite")
 #: length, in reference chords, standing in for "infinity" for a semi-infinite last row
@@ -30,9 +30,17 @@ def n_wake_rows(wake_chords: float, reference_chord: float, step_length: float) 
 
 
 def wake_rings(
-    lattice: Lattice, step_length: float, n_rows: int, far_wake: str = "drop"
+    lattice: Lattice,
+    step_length: float,
+    n_rows: int,
+    far_wake: str = "drop",
+    offset: float = 0.0,
 ) -> np.ndarray:
     """Wake-ring vertices (n_rows, n_spanwise, 4, 2), row ``d - 1`` holding the age-``d`` rings.
+
+    Row ``d - 1`` spans ``d - 1 + offset`` to ``d + offset`` step lengths behind the
+    trailing segment of the trailing-edge rings (``offset`` 0: the paper's wake, 0.5: each
+    shed vortex at the middle of the path it travelled in its step).
 
     ``far_wake="drop"`` truncates the wake after ``n_rows`` rows (older rings are dropped,
     as in the paper's 3-chord wake); ``"semi-infinite"`` extends the trailing legs of the
@@ -45,8 +53,13 @@ def wake_rings(
         )
     te = lattice.rings[lattice.trailing_edge]
     inboard, outboard = te[:, 3], te[:, 2]  # (ns, 2) trailing segment of the TE rings
-    lead = (np.arange(n_rows, dtype=float) * step_length)[:, None]
+    if offset:
+        lead = ((np.arange(n_rows, dtype=float) + offset) * step_length)[:, None]
+    else:  # the paper's wake, bit for bit
+        lead = (np.arange(n_rows, dtype=float) * step_length)[:, None]
     trail = lead + step_length
+    if offset and far_wake == "drop":  # the wake still ends n_rows step lengths behind
+        trail[-1] -= offset * step_length
     if far_wake == "semi-infinite":
         trail[-1] = lead[-1] + _FAR * lattice.reference_chord
     shift_l = np.stack([lead, np.zeros_like(lead)], axis=-1)  # (rows, 1, 2)
@@ -56,3 +69,16 @@ def wake_rings(
     c = outboard[None] + shift_t
     d = inboard[None] + shift_t
     return np.stack([a, b, c, d], axis=2)
+
+
+def buffer_rings(lattice: Lattice, length: float) -> np.ndarray:
+    """Rings (n_spanwise, 4, 2) extending each trailing-edge ring ``length`` downstream.
+
+    Carrying the current trailing-edge circulation, a buffer ring cancels the trailing
+    segment of its trailing-edge ring and puts it ``length`` farther downstream, with the
+    side legs in between (the trailing-edge ring stretched, as in Katz & Plotkin sec. 13.12).
+    """
+    te = lattice.rings[lattice.trailing_edge]
+    inboard, outboard = te[:, 3], te[:, 2]
+    shift = np.array([float(length), 0.0])
+    return np.stack([inboard, outboard, outboard + shift, inboard + shift], axis=1)

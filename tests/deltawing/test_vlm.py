@@ -7,6 +7,7 @@ import pytest
 from scipy.special import hankel2
 from uq_deltawing.biot_savart import ring_downwash, segment_normal_velocity
 from uq_deltawing.vlm import (
+    TIME_SCHEMES,
     UnsteadyVLM,
     delta_wing_lattice,
     load_weights,
@@ -121,10 +122,11 @@ def test_default_delta_lift_slope() -> None:
 
 
 # ---- unsteady: exact reduced form ----------------------------------------------------------
+@pytest.mark.parametrize("time_scheme", TIME_SCHEMES)
 @pytest.mark.parametrize("far_wake", ["drop", "semi-infinite"])
-def test_reduced_recursion_equals_panel_march(far_wake: str) -> None:
+def test_reduced_recursion_equals_panel_march(far_wake: str, time_scheme: str) -> None:
     lat = delta_wing_lattice(1.0, 6, 5)
-    vlm = UnsteadyVLM(lat, wake_chords=2.0, far_wake=far_wake)
+    vlm = UnsteadyVLM(lat, wake_chords=2.0, far_wake=far_wake, time_scheme=time_scheme)
     rng = np.random.default_rng(3)
     m, r, n_steps = 4, 3, vlm.n_wake + 8  # long enough to drop wake rows
     p = rng.normal(size=(lat.n_panels, m))
@@ -150,9 +152,10 @@ def test_reduced_recursion_equals_panel_march(far_wake: str) -> None:
     assert np.abs(np.linalg.eigvals(a_)).max() < 1.0  # the wake recursion is stable
 
 
-def test_state_semantics_and_steady_start() -> None:
+@pytest.mark.parametrize("time_scheme", ["paper", "second-order"])
+def test_state_semantics_and_steady_start(time_scheme: str) -> None:
     lat = delta_wing_lattice(1.0, 4, 4)
-    vlm = UnsteadyVLM(lat, wake_chords=1.0)
+    vlm = UnsteadyVLM(lat, wake_chords=1.0, time_scheme=time_scheme)
     w = load_weights(lat)
     rec = vlm.reduced(np.ones((lat.n_panels, 1)), w)
     s0 = rec.initial_state(3, u0=np.array([0.1]))

@@ -1,0 +1,88 @@
+"""Observed order in the time step of the delta wing's linear flutter speed, per scheme.
+
+Table of docs/validation-coupled.md, "Order in the time step". Run from the repository
+root::
+
+    python examples/validation/time_order.py                      # all schemes
+    python examples/validation/time_order.py paper second-order   # some of them
+
+The model's defaults (10 x 10 rings, root chord 0.34 m, 3 bending modes, 3-chord wake)
+with ``dt_factor`` 1, 1/2, ... 1/16 and each ``time_scheme`` of
+:data:`uq_deltawing.vlm.TIME_SCHEMES`. The flutter speed is that of
+:func:`uq_deltawing.flutter.flutter_point` (the same one-step matrix and growth rate) on a
+5-speed scan of [20, 40] m/s and Brent to 1e-5 m/s, at the mean plate; ``method =
+"auto"`` (dense up to 800 states, shift-invert beyond). Per step the table gives the
+difference to the next coarser step and the ratio of successive differences: about 1/2
+at first order, 1/4 at second; the observed order is ``log2(1 / ratio)``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from scipy import optimize
+from uq_deltawing import flutter
+from uq_deltawing.geometry import THICKNESS
+from uq_deltawing.model import DeltaWingModel
+from uq_deltawing.vlm import TIME_SCHEMES
+
+DT_FACTORS = [1.0, 0.5, 0.25, 0.125, 0.0625]
+
+
+def flutter_point(model: DeltaWingModel, lo: float = 20.0, hi: float = 40.0) -> tuple[float, float]:
+    """Linear flutter speed (m/s) and frequency (Hz) at the mean plate: the first loss of
+    stability on a 5-speed scan of [lo, hi], then Brent to 1e-5 m/s."""
+    lc = model.linear
+
+    def crit(u: float) -> complex:
+        return flutter.critical_eigenvalue(lc, 1.0, THICKNESS, u, method="auto")
+
+    grid = np.linspace(lo, hi, 5)
+    prev = crit(grid[0]).real
+    for a, b in zip(grid[:-1], grid[1:], strict=True):
+        r = crit(b).real
+        if r > 0 >= prev:
+            uf = optimize.brentq(lambda u: crit(u).real, a, b, xtol=1e-5)
+            return float(uf), crit(uf).imag / (2 * np.pi)
+        prev = r
+    return float("nan"), float("nan")
+
+
+def table(scheme: str, dt_factors: list[float] = DT_FACTORS) -> list[float]:
+    """Print the flutter speed per step for one scheme; returns the speeds."""
+    print(f"## time_scheme = {scheme!r}")
+    print("| dt_factor | states | U_f (m/s) | f_f (Hz) | difference | ratio | order | s |")
+    print("|---|---|---|---|---|---|---|---|")
+    speeds: list[float] = []
+    for dtf in dt_factors:
+        t0 = time.perf_counter()
+        model = DeltaWingModel(dt_factor=dtf, time_scheme=scheme)
+        uf, ff = flutter_point(model)
+        speeds.append(uf)
+        diff = ratio = order = ""
+        if len(speeds) >= 2:
+            diff = f"{speeds[-1] - speeds[-2]:+.4f}"
+        if len(speeds) >= 3:
+            rt = (speeds[-1] - speeds[-2]) / (speeds[-2] - speeds[-3])
+            ratio, order = f"{rt:.3f}", f"{np.log2(1 / abs(rt)):.2f}"
+        n = model.linear.n_states
+        dt_s = time.perf_counter() - t0
+        print(f"| {dtf:g} | {n} | {uf:.4f} | {ff:.3f} | {diff} | {ratio} | {order} | {dt_s:.0f} |")
+        sys.stdout.flush()
+    print()
+    return speeds
+
+
+def main(argv: list[str]) -> None:
+    schemes = argv or list(TIME_SCHEMES)
+    for s in schemes:
+        if s not in TIME_SCHEMES:
+            raise SystemExit(f"unknown scheme {s!r}; use some of {', '.join(TIME_SCHEMES)}")
+    for s in schemes:
+        table(s)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
