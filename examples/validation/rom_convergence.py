@@ -55,7 +55,7 @@ def delay_line_response(rec: Any, theta: np.ndarray) -> np.ndarray:
     out = np.empty((theta.size, rec.n_outputs, rec.n_inputs), dtype=complex)
     for i, t in enumerate(theta):
         zd = np.exp(-1j * t * np.arange(1, L + 1))  # z^-d, d = 1..L
-        den = np.eye(rec.n_spanwise) + np.tensordot(zd, rec.t_delay, axes=1)
+        den = np.eye(rec.t_delay.shape[1]) + np.tensordot(zd, rec.t_delay, axes=1)
         gg = np.linalg.solve(den, rec.t_u)
         out[i] = rec.d_u + rec.c_u * zd[0] + np.tensordot(zd, rec.c_delay, axes=1) @ gg
     return out

@@ -17,6 +17,10 @@ and the pressure jump ``dCp = (p_lower - p_upper) / (rho U^2 / 2)`` of panel ``p
 Kutta-Joukowski force of its bound segment plus the unsteady Bernoulli term,
 
     dCp_p = 2 (step_length * dy_p / S_p) (gamma_p - gamma_upstream(p)) + 2 (gamma_p,k - gamma_p,k-1).
+
+That is the paper's scheme (``time_scheme = "paper"``), first order in the step; with
+``"second-order"`` the last term is ``3 gamma_p,k - 4 gamma_p,k-1 + gamma_p,k-2`` and the
+wake starts half a step behind the trailing-edge rings (see :class:`UnsteadyVLM`).
 """
 
 from __future__ import annotations
@@ -314,7 +318,7 @@ class _DelayLine:
     """Shared ring buffer of trailing-edge circulations, stored twice so that the window
     of the last ``L`` values is always one contiguous slice."""
 
-    buf: np.ndarray  # (batch, 2L, n_spanwise)
+    buf: np.ndarray  # (batch, 2L, n_entries)
     version: int = 0
 
 
@@ -351,7 +355,7 @@ class AeroState:
             )
 
     def window(self) -> np.ndarray:
-        """(batch, L * n_spanwise) last L trailing-edge circulations, oldest first (a view)."""
+        """(batch, L * n_entries) last L delay-line entries, oldest first (a view)."""
         self._check()
         lo = self._pos + 1
         length = self._line.buf.shape[1] // 2
@@ -374,14 +378,20 @@ class AeroRecursion:
     small matrix products of ``u_k``, ``u_{k-1}`` and the last ``n_wake + 1`` values of g.
     State vector (see :meth:`dense`): ``[u_{k-1}, g_{k-1}, g_{k-2}, ..., g_{k-L}]``.
 
+    With the 3-point dGamma/dt (``time_scheme`` ``"second-order"`` or ``"bdf2-load"``)
+    ``y_k`` also takes ``gamma_{k-2}``: ``L = n_wake + 2``, and each delay-line entry is
+    ``[g_k, q_k]`` with ``q_k = W^T M_u u_k`` (r values), which enters ``y_{k+2}``, so that
+    every stepper of the delay line runs it unchanged; ``n_entries`` is then
+    ``n_spanwise + r`` (else ``n_spanwise``) and "g" below stands for the whole entry.
+
     Attributes (read-only, stable: callers may build their own steppers on them)
     ----------------------------------------------------------------------------
     d_u, c_u
         (r, m): ``y_k = D_u u_k + C_u u_{k-1} + sum_{d=1..L} C_d g_{k-d}``.
     c_delay
-        (L, r, n_spanwise), ``c_delay[d - 1] = C_d``.
+        (L, r, n_entries), ``c_delay[d - 1] = C_d``.
     t_u, t_delay
-        (n_spanwise, m) and (L, n_spanwise, n_spanwise):
+        (n_entries, m) and (L, n_entries, n_entries):
         ``g_k = T_u u_k - sum_{d=1..L} T_d g_{k-d}`` with ``t_delay[d - 1] = T_d``
         (``T_L = 0``).
     """

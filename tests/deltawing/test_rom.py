@@ -150,13 +150,15 @@ def test_the_balancing_is_cached_on_disk_and_the_model_pickles(isolated_cache):
 def test_options_round_trip_and_the_exact_key_is_unchanged():
     exact = DeltaWingModel(**SMALL)
     assert exact.get_options()["aero"] == "exact" and exact.get_options()["rom_states"] is None
-    # the key of the exact model is the one it had before the aero options existed
+    # the key of the exact model is the one it had before the aero options (and
+    # time_scheme, at its default "paper") existed
+    new_options = ("aero", "rom_states", "time_scheme")
     opts = {
         k: v
         for k, v in exact.get_options().items()
-        if k not in ("aero", "rom_states", *exact.non_result_options)
+        if k not in (*new_options, *exact.non_result_options)
     }
-    assert set(Model.result_options(exact)) - set(exact.result_options()) == {"aero", "rom_states"}
+    assert set(Model.result_options(exact)) - set(exact.result_options()) == set(new_options)
     payload = {"model": "uq_deltawing.model.DeltaWingModel", "options": opts}
 
     old = hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
