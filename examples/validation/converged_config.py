@@ -12,6 +12,7 @@ repository root::
     python examples/validation/converged_config.py calib    # root_chord for the onset
     python examples/validation/converged_config.py rms      # saturated rms_tip vs the same
     python examples/validation/converged_config.py rms_next # dt 0.125 and 6 modes, refined
+    python examples/validation/converged_config.py scheme   # the step, time_scheme second-order
 
 The options are those of ``examples/attar_dowell_converged_1d.toml`` (``[model].options``).
 Each table refines one parameter with the others at the chosen level. The linear flutter
@@ -275,6 +276,25 @@ def section_rms_next() -> None:
         print(f"| {label(change)} | {r} | {time.perf_counter() - t0:.0f} |", flush=True)
 
 
+def section_scheme() -> None:
+    base = {**converged_options(), "time_scheme": "second-order"}
+    print("## scheme: the step with time_scheme = 'second-order' (root chord as chosen)")
+    print(
+        "| change | states | U_f (m/s) | f_f (Hz) | "
+        + " | ".join(f"rms_tip {u:g}" for u in RMS_SPEEDS)
+    )
+    print("|---|---|---|---|" + "---|" * len(RMS_SPEEDS))
+    for change in ({}, {"dt_factor": base["dt_factor"] / 2}):
+        m = DeltaWingModel(**{**base, **change})
+        uf, ff = flutter_point(m, 20.0, 40.0)
+        m.warm_up()
+        out = m.evaluate({"velocity": RMS_SPEEDS})
+        r = " | ".join(f"{v:.4f}" for v in out["rms_tip"])
+        print(
+            f"| {label(change)} | {m.linear.A.shape[0]} | {uf:.3f} | {ff:.3f} | {r} |", flush=True
+        )
+
+
 def section_modes() -> None:
     base = {**converged_options(), "root_chord": 0.369}  # the 3-mode calibration's chord
     print("## modes: U_f and saturated rms_tip vs n_out_of_plane (the other options chosen)")
@@ -296,6 +316,7 @@ def section_modes() -> None:
 
 SECTIONS = {
     "check": section_check,
+    "scheme": section_scheme,
     "timing": section_timing,
     "timing_diag": section_timing_diag,
     "crossover": section_crossover,

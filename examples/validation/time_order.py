@@ -3,8 +3,9 @@
 Table of docs/validation-coupled.md, "Order in the time step". Run from the repository
 root::
 
-    python examples/validation/time_order.py                      # all schemes
-    python examples/validation/time_order.py paper second-order   # some of them
+    python examples/validation/time_order.py flutter                      # all schemes
+    python examples/validation/time_order.py flutter paper second-order   # some of them
+    python examples/validation/time_order.py transfer                     # the recursion alone
 
 The model's defaults (10 x 10 rings, root chord 0.34 m, 3 bending modes, 3-chord wake)
 with ``dt_factor`` 1, 1/2, ... 1/16 and each ``time_scheme`` of
@@ -14,6 +15,11 @@ with ``dt_factor`` 1, 1/2, ... 1/16 and each ``time_scheme`` of
 "auto"`` (dense up to 800 states, shift-invert beyond). Per step the table gives the
 difference to the next coarser step and the ratio of successive differences: about 1/2
 at first order, 1/4 at second; the observed order is ``log2(1 / ratio)``.
+
+``transfer`` takes the aerodynamic recursion alone: its modal transfer function
+``C (zI - A)^-1 B + D`` at the flutter point (28.45 m/s, 20.73 Hz; ``z = exp(i omega dt)``)
+for ``dt_factor`` 1 to 1/32, and per halving the largest change of an entry relative to the
+largest entry.
 """
 
 from __future__ import annotations
@@ -22,6 +28,8 @@ import sys
 import time
 
 import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spl
 from scipy import optimize
 from uq_deltawing import flutter
 from uq_deltawing.geometry import THICKNESS
@@ -75,11 +83,36 @@ def table(scheme: str, dt_factors: list[float] = DT_FACTORS) -> list[float]:
     return speeds
 
 
+def transfer(scheme: str, velocity: float = 28.45, frequency_hz: float = 20.73) -> None:
+    """Print the convergence of the modal transfer function of the recursion alone."""
+    dts = DT_FACTORS + [0.03125]
+    hs = []
+    for dtf in dts:
+        lc = DeltaWingModel(dt_factor=dtf, time_scheme=scheme).linear
+        z = np.exp(2j * np.pi * frequency_hz * lc.step_length / velocity)
+        A = sp.csr_matrix(lc.A)
+        M = sp.csc_matrix(z * sp.identity(A.shape[0]) - A)
+        hs.append(lc.C @ spl.spsolve(M, lc.B.astype(complex)) + lc.D)
+    h = np.array(hs)
+    d = np.abs(np.diff(h, axis=0)).max(axis=(1, 2)) / np.abs(h[-1]).max()
+    ratios = ", ".join(f"{r:.3f}" for r in d[1:] / d[:-1])
+    print(f"| {scheme} | " + ", ".join(f"{v:.5f}" for v in d) + f" | {ratios} |", flush=True)
+
+
 def main(argv: list[str]) -> None:
-    schemes = argv or list(TIME_SCHEMES)
+    section = argv[0] if argv else "flutter"
+    if section not in ("flutter", "transfer"):
+        raise SystemExit(f"unknown section {section!r}; use flutter or transfer")
+    schemes = argv[1:] or list(TIME_SCHEMES)
     for s in schemes:
         if s not in TIME_SCHEMES:
             raise SystemExit(f"unknown scheme {s!r}; use some of {', '.join(TIME_SCHEMES)}")
+    if section == "transfer":
+        print("| time_scheme | change per halving, dt_factor 1 -> 1/32 | ratios |")
+        print("|---|---|---|")
+        for s in schemes:
+            transfer(s)
+        return
     for s in schemes:
         table(s)
 
