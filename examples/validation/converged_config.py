@@ -13,6 +13,7 @@ repository root::
     python examples/validation/converged_config.py rms      # saturated rms_tip vs the same
     python examples/validation/converged_config.py rms_next # dt 0.125 and 6 modes, refined
     python examples/validation/converged_config.py scheme   # the step, time_scheme second-order
+    python examples/validation/converged_config.py scheme_cost # march cost, both schemes
 
 The options are those of ``examples/attar_dowell_converged_1d.toml`` (``[model].options``).
 Each table refines one parameter with the others at the chosen level. The linear flutter
@@ -295,6 +296,22 @@ def section_scheme() -> None:
         )
 
 
+def section_scheme_cost() -> None:
+    base = {**converged_options(), "sim_time": 1.0}
+    models = {s: DeltaWingModel(**{**base, "time_scheme": s}) for s in ("paper", "second-order")}
+    for m in models.values():
+        m.warm_up()
+    best = dict.fromkeys(models, float("inf"))
+    for _ in range(3):  # alternately, best of 3
+        for s, m in models.items():
+            t0 = time.perf_counter()
+            m.evaluate({"velocity": [27.0] * 8})
+            best[s] = min(best[s], time.perf_counter() - t0)
+    print("## scheme_cost: 8 runs of 1 s at 27 m/s, best of 3 (s)")
+    for s, t in best.items():
+        print(f"{s}: {t:.2f} s ({t / best['paper']:.2f} x paper)")
+
+
 def section_modes() -> None:
     base = {**converged_options(), "root_chord": 0.369}  # the 3-mode calibration's chord
     print("## modes: U_f and saturated rms_tip vs n_out_of_plane (the other options chosen)")
@@ -317,6 +334,7 @@ def section_modes() -> None:
 SECTIONS = {
     "check": section_check,
     "scheme": section_scheme,
+    "scheme_cost": section_scheme_cost,
     "timing": section_timing,
     "timing_diag": section_timing_diag,
     "crossover": section_crossover,

@@ -6,6 +6,7 @@ root::
     python examples/validation/time_order.py flutter                      # all schemes
     python examples/validation/time_order.py flutter paper second-order   # some of them
     python examples/validation/time_order.py transfer                     # the recursion alone
+    python examples/validation/time_order.py structure paper second-order # structure exact
 
 The model's defaults (10 x 10 rings, root chord 0.34 m, 3 bending modes, 3-chord wake)
 with ``dt_factor`` 1, 1/2, ... 1/16 and each ``time_scheme`` of
@@ -20,6 +21,12 @@ at first order, 1/4 at second; the observed order is ``log2(1 / ratio)``.
 ``C (zI - A)^-1 B + D`` at the flutter point (28.45 m/s, 20.73 Hz; ``z = exp(i omega dt)``)
 for ``dt_factor`` 1 to 1/32, and per halving the largest change of an entry relative to the
 largest entry.
+
+``structure`` checks the coupling: on 5 x 5 rings with a 1-chord wake, the flutter speed
+of :mod:`uq_deltawing.flutter` (the trapezoidal rule on the structure) beside the one with
+the structure exact, where the modal impedance ``-w^2 + 2 i zeta w_s w + w_s^2 - g H(z)``
+(``H`` the recursion's transfer function at ``z = exp(i w dt)``) is singular at a real
+frequency ``w``.
 """
 
 from __future__ import annotations
@@ -99,14 +106,51 @@ def transfer(scheme: str, velocity: float = 28.45, frequency_hz: float = 20.73) 
     print(f"| {scheme} | " + ", ".join(f"{v:.5f}" for v in d) + f" | {ratios} |", flush=True)
 
 
+def _impedance_det(v: np.ndarray, lc: flutter.LinearCoupling, A: sp.csc_matrix) -> list[float]:
+    """[Re, Im] of det of the modal impedance at frequency ``v[0]`` (rad/s), speed ``v[1]``,
+    over the product of the squared natural frequencies."""
+    w, u = v
+    h, n = THICKNESS, lc.n_modes
+    om = np.asarray(lc.omega)
+    z = np.exp(1j * w * lc.step_length / u)
+    eye = sp.identity(A.shape[0], format="csc")
+    H = lc.C @ spl.spsolve(z * eye - A, lc.B.astype(complex)) + lc.D
+    g = lc.load_factor * u**2 / h**2
+    Z = -(w**2) * np.eye(n) + np.diag(2j * lc.damping_ratio * om * w + om**2)
+    Z = Z - g * (H[:, 1 : 1 + n] * h + H[:, 1 + n :] * (h / u) * 1j * w)
+    d = np.linalg.det(Z) / np.prod(om**2)
+    return [d.real, d.imag]
+
+
+def structure(scheme: str) -> None:
+    """Print the flutter speed with the trapezoidal and with the exact structure."""
+    print(f"## time_scheme = {scheme!r}: 5 x 5 rings, 1-chord wake")
+    print("| dt_factor | U_f trapezoidal (m/s) | U_f structure exact (m/s) | difference |")
+    print("|---|---|---|---|")
+    for dtf in DT_FACTORS + [0.03125]:
+        model = DeltaWingModel(
+            dt_factor=dtf, time_scheme=scheme, n_chordwise=5, n_spanwise=5, wake_chords=1.0
+        )
+        lc = model.linear
+        uf, ff = flutter_point(model, 15.0, 45.0)
+        args = (lc, sp.csc_matrix(lc.A))
+        _, u_exact = optimize.fsolve(_impedance_det, [2 * np.pi * ff, uf], args, xtol=1e-12)
+        print(f"| {dtf:g} | {uf:.5f} | {u_exact:.5f} | {uf - u_exact:+.5f} |", flush=True)
+    print()
+
+
 def main(argv: list[str]) -> None:
     section = argv[0] if argv else "flutter"
-    if section not in ("flutter", "transfer"):
-        raise SystemExit(f"unknown section {section!r}; use flutter or transfer")
+    if section not in ("flutter", "transfer", "structure"):
+        raise SystemExit(f"unknown section {section!r}; use flutter, transfer or structure")
     schemes = argv[1:] or list(TIME_SCHEMES)
     for s in schemes:
         if s not in TIME_SCHEMES:
             raise SystemExit(f"unknown scheme {s!r}; use some of {', '.join(TIME_SCHEMES)}")
+    if section == "structure":
+        for s in schemes:
+            structure(s)
+        return
     if section == "transfer":
         print("| time_scheme | change per halving, dt_factor 1 -> 1/32 | ratios |")
         print("|---|---|---|")

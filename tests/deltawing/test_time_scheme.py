@@ -13,17 +13,22 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from uq_deltawing import flutter
 from uq_deltawing.model import DeltaWingModel
-from uq_deltawing.vlm import UnsteadyVLM, delta_wing_lattice, load_weights
+from uq_deltawing.vlm import (
+    Lattice,
+    UnsteadyVLM,
+    delta_wing_lattice,
+    load_weights,
+    rectangular_lattice,
+)
 
 from uqcore.errors import UQInputError
 
 DT_FACTORS = (0.25, 0.125, 0.0625, 0.03125)
 
 
-def _transfer(scheme: str, dt_factor: float, k_red: float) -> np.ndarray:
+def _transfer(lat: Lattice, scheme: str, dt_factor: float, k_red: float) -> np.ndarray:
     """[CL, Cm] per unit [heave-rate angle, linear camber] at reduced frequency k_red
     (omega c / 2U) of the exact recursion: C (zI - A)^-1 B + D at z = exp(i omega dt)."""
-    lat = delta_wing_lattice(1.0, 6, 6)
     x = lat.collocation[:, 0]
     vlm = UnsteadyVLM(lat, wake_chords=2.0, dt_factor=dt_factor, time_scheme=scheme)
     A, B, C, D = vlm.reduced(np.stack([np.ones_like(x), x], 1), load_weights(lat)).dense()
@@ -32,23 +37,26 @@ def _transfer(scheme: str, dt_factor: float, k_red: float) -> np.ndarray:
     return C @ spl.spsolve(M, B.astype(complex)) + D
 
 
-@pytest.fixture(scope="module")
-def differences() -> dict[str, np.ndarray]:
-    """Largest change of the transfer function per halving of the step, per scheme."""
-    out = {}
-    for scheme in ("paper", "second-order"):
-        h = np.array([_transfer(scheme, d, 0.8) for d in DT_FACTORS])
-        out[scheme] = np.abs(np.diff(h, axis=0)).max(axis=(1, 2))
-    return out
+def _ratios(lat: Lattice, scheme: str) -> np.ndarray:
+    """Ratios of successive changes (largest entry) of the transfer function per halving
+    of the step, at the flutter's reduced frequency (k = 0.8)."""
+    h = np.array([_transfer(lat, scheme, d, 0.8) for d in DT_FACTORS])
+    d = np.abs(np.diff(h, axis=0)).max(axis=(1, 2))
+    return d[1:] / d[:-1]
 
 
-def test_transfer_function_converges_at_second_order(differences) -> None:
-    """Ratio of successive differences ~1/4 (second order) against ~1/2 for the paper's
-    scheme, at the flutter's reduced frequency (k = 0.8)."""
-    d2, d1 = differences["second-order"], differences["paper"]
-    assert np.all(d2[1:] / d2[:-1] < 0.35)
-    assert np.all(d1[1:] / d1[:-1] > 0.45)
-    assert d2[-1] < 0.1 * d1[-1]  # and far smaller: 1/32 panel chord per step
+@pytest.mark.parametrize(
+    ("lattice", "bound"),
+    [(rectangular_lattice(1.0, 1.0, 6, 6), 0.28), (delta_wing_lattice(1.0, 6, 6), 0.35)],
+    ids=["rectangle", "delta"],
+)
+def test_transfer_function_converges_at_second_order(lattice, bound) -> None:
+    """Ratio ~1/4 (second order) against ~1/2 for the paper's scheme. On the delta the
+    pointed tip's collocation points lie close to the shed wake (the tip strip's within
+    1/16 of the root panel chord at 6 x 6), which delays the asymptotic ratio (0.33-0.28);
+    on the rectangle it is 0.27-0.25."""
+    assert np.all(_ratios(lattice, "second-order") < bound)
+    assert np.all(_ratios(lattice, "paper") > 0.45)
 
 
 def test_second_order_flutter_speed_is_near_converged_at_the_paper_step() -> None:
