@@ -12,7 +12,7 @@ repository root::
     python examples/validation/converged_config.py calib    # root_chord for the onset
     python examples/validation/converged_config.py rms      # saturated rms_tip vs the same
     python examples/validation/converged_config.py rms_next # dt 0.125 and 6 modes, refined
-    python examples/validation/converged_config.py scheme   # the step, time_scheme second-order
+    python examples/validation/converged_config.py scheme   # the step, two time_schemes
     python examples/validation/converged_config.py scheme_cost # march cost, both schemes
 
 The options are those of ``examples/attar_dowell_converged_1d.toml`` (``[model].options``).
@@ -278,27 +278,32 @@ def section_rms_next() -> None:
 
 
 def section_scheme() -> None:
-    base = {**converged_options(), "time_scheme": "second-order"}
-    print("## scheme: the step with time_scheme = 'second-order' (root chord as chosen)")
     print(
-        "| change | states | U_f (m/s) | f_f (Hz) | "
+        "## scheme: the step with time_scheme 'second-order' and 'mid-step-wake' (chord as chosen)"
+    )
+    print(
+        "| scheme | change | states | U_f (m/s) | f_f (Hz) | "
         + " | ".join(f"rms_tip {u:g}" for u in RMS_SPEEDS)
     )
-    print("|---|---|---|---|" + "---|" * len(RMS_SPEEDS))
-    for change in ({}, {"dt_factor": base["dt_factor"] / 2}):
-        m = DeltaWingModel(**{**base, **change})
-        uf, ff = flutter_point(m, 20.0, 40.0)
-        m.warm_up()
-        out = m.evaluate({"velocity": RMS_SPEEDS})
-        r = " | ".join(f"{v:.4f}" for v in out["rms_tip"])
-        print(
-            f"| {label(change)} | {m.linear.A.shape[0]} | {uf:.3f} | {ff:.3f} | {r} |", flush=True
-        )
+    print("|---|---|---|---|---|" + "---|" * len(RMS_SPEEDS))
+    for scheme in ("second-order", "mid-step-wake"):
+        base = {**converged_options(), "time_scheme": scheme}
+        for change in ({}, {"dt_factor": base["dt_factor"] / 2}):
+            m = DeltaWingModel(**{**base, **change})
+            uf, ff = flutter_point(m, 20.0, 40.0)
+            m.warm_up()
+            out = m.evaluate({"velocity": RMS_SPEEDS})
+            r = " | ".join(f"{v:.4f}" for v in out["rms_tip"])
+            print(
+                f"| {scheme} | {label(change)} | {m.linear.A.shape[0]} | {uf:.3f} | {ff:.3f} | {r} |",
+                flush=True,
+            )
 
 
 def section_scheme_cost() -> None:
     base = {**converged_options(), "sim_time": 1.0}
-    models = {s: DeltaWingModel(**{**base, "time_scheme": s}) for s in ("paper", "second-order")}
+    schemes = ("paper", "second-order", "mid-step-wake")
+    models = {s: DeltaWingModel(**{**base, "time_scheme": s}) for s in schemes}
     for m in models.values():
         m.warm_up()
     best = dict.fromkeys(models, float("inf"))

@@ -168,8 +168,10 @@ class DeltaWingModel(Model):
         ``dt_factor``) or ``"second-order"`` (3-point dGamma/dt in the unsteady Bernoulli
         term and the shed vortex half a step behind the trailing-edge ring;
         ``docs/aerodynamics.md``); ``"bdf2-load"`` and ``"mid-step-wake"`` are each half of
-        it alone (for the order study). The march, the flutter analysis and the ROM all
-        take it through the recursion.
+        it alone. ``"mid-step-wake"`` keeps the paper's state size and cost and, on the
+        converged wing, gives the flutter speed and ``rms_tip`` of ``"second-order"``
+        (which costs 2.2-2.7 times per step; ``docs/converged.md``). The march, the
+        flutter analysis and the ROM all take it through the recursion.
     """
 
     name = "delta-wing"
