@@ -62,13 +62,13 @@ def test_transfer_function_converges_at_second_order(lattice, bound) -> None:
 def test_second_order_flutter_speed_is_near_converged_at_the_paper_step() -> None:
     """At the paper's step (10 x 10 rings, one panel chord per step) the second-order
     flutter speed is within 0.2% of its value at half the step; the paper's moves 5.4%."""
+    # brackets and tolerances sized to each claim (the paper's move is 1.4 m/s)
+    scan = {"paper": (24.0, 28.0, 0.02), "second-order": (28.0, 29.0, 1e-3)}
     speeds = {}
-    for scheme in ("paper", "second-order"):
+    for scheme, (lo, hi, tol) in scan.items():
         lcs = [DeltaWingModel(dt_factor=d, time_scheme=scheme).linear for d in (1.0, 0.5)]
         speeds[scheme] = [
-            flutter.flutter_point(
-                lc, 1.0, 0.0016, u_min=24.0, u_max=32.0, n_scan=3, xtol=1e-3
-            ).speed
+            flutter.flutter_point(lc, 1.0, 0.0016, u_min=lo, u_max=hi, n_scan=2, xtol=tol).speed
             for lc in lcs
         ]
     u1, u2 = speeds["second-order"]
