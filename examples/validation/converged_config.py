@@ -12,6 +12,8 @@ repository root::
     python examples/validation/converged_config.py calib    # root_chord for the onset
     python examples/validation/converged_config.py rms      # saturated rms_tip vs the same
     python examples/validation/converged_config.py rms_next # dt 0.125 and 6 modes, refined
+    python examples/validation/converged_config.py scheme   # the step, two time_schemes
+    python examples/validation/converged_config.py scheme_cost # march cost, both schemes
 
 The options are those of ``examples/attar_dowell_converged_1d.toml`` (``[model].options``).
 Each table refines one parameter with the others at the chosen level. The linear flutter
@@ -275,6 +277,46 @@ def section_rms_next() -> None:
         print(f"| {label(change)} | {r} | {time.perf_counter() - t0:.0f} |", flush=True)
 
 
+def section_scheme() -> None:
+    print(
+        "## scheme: the step with time_scheme 'second-order' and 'mid-step-wake' (chord as chosen)"
+    )
+    print(
+        "| scheme | change | states | U_f (m/s) | f_f (Hz) | "
+        + " | ".join(f"rms_tip {u:g}" for u in RMS_SPEEDS)
+    )
+    print("|---|---|---|---|---|" + "---|" * len(RMS_SPEEDS))
+    for scheme in ("second-order", "mid-step-wake"):
+        base = {**converged_options(), "time_scheme": scheme}
+        for change in ({}, {"dt_factor": base["dt_factor"] / 2}):
+            m = DeltaWingModel(**{**base, **change})
+            uf, ff = flutter_point(m, 20.0, 40.0)
+            m.warm_up()
+            out = m.evaluate({"velocity": RMS_SPEEDS})
+            r = " | ".join(f"{v:.4f}" for v in out["rms_tip"])
+            print(
+                f"| {scheme} | {label(change)} | {m.linear.A.shape[0]} | {uf:.3f} | {ff:.3f} | {r} |",
+                flush=True,
+            )
+
+
+def section_scheme_cost() -> None:
+    base = {**converged_options(), "sim_time": 1.0}
+    schemes = ("paper", "second-order", "mid-step-wake")
+    models = {s: DeltaWingModel(**{**base, "time_scheme": s}) for s in schemes}
+    for m in models.values():
+        m.warm_up()
+    best = dict.fromkeys(models, float("inf"))
+    for _ in range(3):  # alternately, best of 3
+        for s, m in models.items():
+            t0 = time.perf_counter()
+            m.evaluate({"velocity": [27.0] * 8})
+            best[s] = min(best[s], time.perf_counter() - t0)
+    print("## scheme_cost: 8 runs of 1 s at 27 m/s, best of 3 (s)")
+    for s, t in best.items():
+        print(f"{s}: {t:.2f} s ({t / best['paper']:.2f} x paper)")
+
+
 def section_modes() -> None:
     base = {**converged_options(), "root_chord": 0.369}  # the 3-mode calibration's chord
     print("## modes: U_f and saturated rms_tip vs n_out_of_plane (the other options chosen)")
@@ -296,6 +338,8 @@ def section_modes() -> None:
 
 SECTIONS = {
     "check": section_check,
+    "scheme": section_scheme,
+    "scheme_cost": section_scheme_cost,
     "timing": section_timing,
     "timing_diag": section_timing_diag,
     "crossover": section_crossover,
