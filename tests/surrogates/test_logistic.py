@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 from scipy.special import log_expit
-
 from uq_surrogates.logistic import logistic_classifier
 from uq_surrogates.quadratic import monomial_powers, polynomial_features
 from uq_surrogates.regions import committee_votes
