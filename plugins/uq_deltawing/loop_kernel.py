@@ -34,6 +34,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from uq_deltawing import struct_kernel as sk
 from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
 from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_tile
 
@@ -42,6 +43,16 @@ from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_tile
 #: from the same lanes in its scalar remainder (found by the batch-invariance tests: a
 #: sample's bits then depended on its position in the tile); either flag alone does not.
 LOOP_FASTMATH = FASTMATH - {"reassoc"}
+
+#: The structural kernel of the loop: 2 (:func:`march_chunk2`, the substep generated for
+#: the mode count by :mod:`uq_deltawing.struct_kernel`; the default) or 1
+#: (:func:`march_chunk`, the loops over modes at run time; kept for the side-by-side
+#: benchmark). Both give the same results to round-off.
+VERSION = 2
+
+#: Lane counts summed over the calls of :func:`march_chunk2` (a profile, not a result):
+#: lanes run in corrector passes, of those still open, Hamming lanes, RK4 lanes.
+STATS = np.zeros(4, dtype=np.int64)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
@@ -185,6 +196,13 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
     ``smp``, ``cpl``, ``win``: see :mod:`uq_deltawing.kernel_common` (``win`` receives
     the results).
     """
+    work2, work1, workb, worki = _work(MT, pn, n_blk, smp, cpl)
+    return _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, worki)
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
+def _work(MT, pn, n_blk, smp, cpl):
+    """The work arrays of the loop (allocated once per chunk, one tile wide)."""
     T = TILE
     Dm = cpl.D
     n = smp.kl.shape[0]
@@ -201,8 +219,8 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
     force_old = np.empty((n, T))
     tmp = np.empty((n, T))
     zs = np.empty((n2, T))
-    zc = np.empty((n2, T))
-    pz = np.empty((n2, T))
+    zc = np.zeros((n2, T))
+    pz = np.zeros((n2, T))
     base = np.empty((n2, T))
     k1 = np.empty((n2, T))
     k2 = np.empty((n2, T))
@@ -272,7 +290,7 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
     work1 = (ch, sz, HS, HH, HU, GG, GH, GHU, S2, FS)
     workb = (act, ham, first, done, diverged)
     worki = (NS, NP)
-    return _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, worki)
+    return work2, work1, workb, worki
 
 
 @numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
@@ -517,4 +535,194 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                         H[l, i] = 0.0
         for l in range(nl):
             win.passes[lo + l] += NP[l]
+    return used
+
+
+def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats):  # noqa: ANN001
+    """:func:`march_chunk` with the structural substep generated for the mode count
+    (:mod:`uq_deltawing.struct_kernel`): allocates the tile state (one flat array, see
+    :func:`uq_deltawing.struct_kernel.layout`) and runs :func:`_march2`; ``stats`` (4,)
+    int64 accumulates the lane counts of the profile (:data:`STATS`)."""
+    n = smp.kl.shape[0]
+    T = TILE
+    lay = sk.layout(n)
+    S = np.zeros(lay["rows"] * T)
+    S2 = S.reshape(lay["rows"], T)
+    Fl = np.zeros(len(sk.FLAG_ROWS) * T, dtype=np.bool_)
+    rows2 = tuple(
+        S2[lay[k] : lay[k] + (2 * n if k in sk.STATE_ROWS else n)]
+        for k in ("Z0", "Z1", "Z2", "Z3", "F0", "F1", "F2", "PP", "CP", "zs", "k1", "k2", "k3",
+                  "fk", "zn", "G0", "KL", "CL")
+    )  # fmt: skip
+    rows1 = tuple(S2[lay[k]] for k in sk.SAMPLE_ROWS)
+    flags = tuple(Fl[i * T : (i + 1) * T] for i in range(len(sk.FLAG_ROWS)))
+    Dm = cpl.D
+    K = sk.constants(Dm[:, 1 : 1 + n], Dm[:, 1 + n :], cpl.coef)
+    p = n_blk * pn
+    H = np.zeros((T, 2 * p + MT.shape[1] - p))
+    P = np.zeros((MT.shape[0], T))
+    NS = np.zeros(T, dtype=np.int64)
+    diverged = np.zeros(T, dtype=np.bool_)
+    dims = (0.0,) * n  # its length, the mode count, selects the generated code
+    return _march2(
+        MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2, rows1, flags, NS,
+        diverged, dims, stats,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
+def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2, rows1, flags,
+            NS, diverged, dims, stats):  # fmt: skip
+    """:func:`_march` with the substep of :mod:`uq_deltawing.struct_kernel`: ``S``, ``Fl``
+    the tile state and flags, ``rows2``, ``rows1``, ``flags`` views of their blocks, ``K``
+    the derivative's constants; the same steps, masks and formulas in the same order."""
+    alpha = cpl.alpha
+    tol, max_sub = cpl.tol, cpl.max_sub
+    nsub, hs, h, hU, g = smp.nsub, smp.hs, smp.h, smp.hU, smp.g
+    gh, ghU, kl, cl, s2, fscale = smp.gh, smp.ghU, smp.kl, smp.cl, smp.s2, smp.fscale
+    failed = win.failed
+    n = kl.shape[0]
+    n2 = 2 * n
+    r = cpl.D.shape[0]
+    b_all = z_init.shape[1]
+    p = n_blk * pn
+    Z0, Z1, Z2, Z3, F0, F1, F2, PP, CP, zs, k1, k2, k3, fk, zn, G0, KL, CL = rows2
+    HS, GH, GHU, S2, FS, NP = rows1
+    first, ham, act, done = flags
+    T = H.shape[0]
+    used = 0
+    for lo in range(0, b_all, T):
+        nl = 0  # live samples of the tile: a prefix (most steps first)
+        for l in range(T):
+            if smp.n_steps[lo + l] > 0:
+                nl = l + 1
+        if nl == 0:
+            continue
+        W = nl + (nl & 1)  # even: the product takes samples in pairs
+        for i in range(S.shape[0]):
+            S[i] = 0.0
+        for l in range(W):
+            b = lo + l
+            HS[l] = hs[b]
+            GH[l] = gh[b]
+            GHU[l] = ghU[b]
+            S2[l] = s2[b]
+            FS[l] = fscale[b]
+            for i in range(H.shape[1]):
+                H[l, i] = 0.0
+        for i in range(n):
+            for l in range(W):
+                KL[i, l] = kl[i, lo + l]
+                CL[i, l] = cl[i, lo + l]
+        for i in range(n2):
+            for l in range(W):
+                Z0[i, l] = z_init[i, lo + l]
+                F0[i, l] = f_init[i, lo + l]
+        pos = n_blk - 1  # the window is blocks pos + 1 .. pos + n_blk
+        for k in range(smp.n_steps[lo]):
+            smax = 0
+            for l in range(W):
+                b = lo + l
+                # samples past nl (padding) take part masked out, never active
+                NS[l] = 0 if (l >= nl or failed[b] or smp.n_steps[b] <= k) else nsub[b]
+                smax = max(smax, NS[l])
+            if smax == 0:  # every sample of the tile has failed or settled
+                break
+            # -- aerodynamics: the input u_k of step k, then one product gives the new
+            # history entry and the wake part of y_{k+1} (times g: G0)
+            for l in range(W):
+                b = lo + l
+                H[l, 2 * p] = alpha
+                for i in range(n):
+                    H[l, 2 * p + 1 + i] = h[b] * Z0[i, l]
+                    H[l, 2 * p + 1 + n + i] = hU[b] * Z0[n + i, l]
+            product(MT, H, (pos + 1) * pn, p, W, P)
+            for o in range(r):
+                for l in range(W):
+                    G0[o, l] = g[lo + l] * P[pn + o, l]
+            # -- structure: nsub substeps with the load of step k + 1
+            for sub in range(smax):
+                n_rk = 0
+                n_ham = 0
+                for b in range(W):
+                    js = k * NS[b] + sub
+                    a = sub < NS[b]
+                    act[b] = a
+                    ham[b] = a and js >= 3
+                    first[b] = js == 3
+                    if a and js < 3:
+                        n_rk += 1
+                    if ham[b]:
+                        n_ham += 1
+                if n_rk + n_ham == 0:
+                    continue
+                if n_rk > 0:  # RK4 starter (each sample's first three structural steps)
+                    stats[3] += n_rk
+                    for i in range(n2):
+                        for b in range(W):
+                            zs[i, b] = Z0[i, b] + 0.5 * HS[b] * F0[i, b]
+                    sk.deriv(S, K, W, dims)
+                    for i in range(n2):
+                        for b in range(W):
+                            k1[i, b] = fk[i, b]
+                            zs[i, b] = Z0[i, b] + 0.5 * HS[b] * fk[i, b]
+                    sk.deriv(S, K, W, dims)
+                    for i in range(n2):
+                        for b in range(W):
+                            k2[i, b] = fk[i, b]
+                            zs[i, b] = Z0[i, b] + HS[b] * fk[i, b]
+                    sk.deriv(S, K, W, dims)
+                    for i in range(n2):
+                        for b in range(W):
+                            v = Z0[i, b] + (HS[b] / 6.0) * (
+                                F0[i, b] + 2.0 * k1[i, b] + 2.0 * k2[i, b] + fk[i, b]
+                            )
+                            rk = act[b] and not ham[b]
+                            zn[i, b] = v if rk else zn[i, b]
+                            PP[i, b] = v if rk else PP[i, b]
+                            CP[i, b] = v if rk else CP[i, b]
+                if n_ham > 0:  # Hamming: predictor, modifier, iterated corrector
+                    sk.predict(S, Fl, K, W, dims)
+                    n_open = 0
+                    for b in range(W):
+                        done[b] = not ham[b]
+                        if ham[b]:
+                            n_open += 1
+                    stats[2] += n_open
+                    it = 0
+                    while it < max_sub and n_open > 0:
+                        it += 1
+                        stats[0] += W
+                        stats[1] += n_open
+                        n_open = sk.correct(S, Fl, K, tol, W, dims)
+                    if it > used:
+                        used = it
+                # the final value, the new derivative, the shift of the active samples
+                sk.finish(S, Fl, K, W, dims)
+            # -- guard, window statistics, saturation (at the aerodynamic step)
+            end_of_tile(k, lo, nl, Z0, smp, cpl, win, diverged)
+            # -- commit the new history entry (twice: the window stays contiguous)
+            pos = (pos + 1) % n_blk
+            a0 = pos * pn
+            a1 = (pos + n_blk) * pn
+            for l in range(W):
+                for j in range(pn):
+                    H[l, a0 + j] = P[j, l]
+                    H[l, a1 + j] = P[j, l]
+            for l in range(nl):
+                if diverged[l]:  # clear the state and history of a sample that diverged
+                    for i in range(n2):
+                        Z0[i, l] = 0.0
+                        Z1[i, l] = 0.0
+                        Z2[i, l] = 0.0
+                        Z3[i, l] = 0.0
+                        F0[i, l] = 0.0
+                        F1[i, l] = 0.0
+                        F2[i, l] = 0.0
+                        PP[i, l] = 0.0
+                        CP[i, l] = 0.0
+                    for i in range(H.shape[1]):
+                        H[l, i] = 0.0
+        for l in range(nl):
+            win.passes[lo + l] += int(NP[l])
     return used
