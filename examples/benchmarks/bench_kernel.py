@@ -174,15 +174,18 @@ def profile(fid: str, got: dict) -> None:
     d1 = _timer(_rep_v1, (z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W), reps)
     d1_lin = _timer(_rep_v1, (z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri[:0], coef[:0], f, force,
                               tmp, W), reps)  # fmt: skip
-    lay = sk.layout(n)
-    S = small(lay["rows"] * T)
-    Fl = np.ones(len(sk.FLAG_ROWS) * T, dtype=np.bool_)
-    K = sk.constants(Dq, Dv, coef)
-    dims = (0.0,) * n
-    d2 = _timer(_rep_deriv, (S, K, W, dims), reps)
-    pr = _timer(_rep_predict, (S, Fl, K, W, dims), reps)
-    co = _timer(_rep_correct, (S, Fl, K, W, dims), reps)
-    fi = _timer(_rep_finish, (S, Fl, K, W, dims), reps)
+    gen = n <= sk.MAX_MODES  # v2 falls back to v1 above it
+    d2 = pr = co = fi = math.nan
+    if gen:
+        lay = sk.layout(n)
+        S = small(lay["rows"] * T)
+        Fl = np.ones(len(sk.FLAG_ROWS) * T, dtype=np.bool_)
+        K = sk.constants(Dq, Dv, coef)
+        dims = (0.0,) * n
+        d2 = _timer(_rep_deriv, (S, K, W, dims), reps)
+        pr = _timer(_rep_predict, (S, Fl, K, W, dims), reps)
+        co = _timer(_rep_correct, (S, Fl, K, W, dims), reps)
+        fi = _timer(_rep_finish, (S, Fl, K, W, dims), reps)
     print(
         f"\nProfile, {fid} fidelity ({n} modes, {len(tri)} monomials), one tile of {W}, "
         f"per sample (ns): v1 derivative {d1 / W * 1e9:.1f} (linear part and load "
@@ -208,7 +211,9 @@ def profile(fid: str, got: dict) -> None:
             st = keep["compiled", 2, aero][1]  # lane counts (v2 counts them; v1 the same)
             run_ = st[0] / max(st[2], 1)  # corrector lanes run per Hamming substep
             open_ = st[1] / max(st[2], 1)
-            if ver == 1:
+            if not gen:  # not counted (v1 code): the passes taken, a lower bound
+                run_ = open_ = passes
+            if ver == 1 or not gen:
                 der = nsub * (2 + run_) * d1 / W
                 masked = nsub * (run_ - open_) * d1 / W
             else:

@@ -540,10 +540,13 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
 
 def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats):  # noqa: ANN001
     """:func:`march_chunk` with the structural substep generated for the mode count
-    (:mod:`uq_deltawing.struct_kernel`): allocates the tile state (one flat array, see
+    (:mod:`uq_deltawing.struct_kernel`; up to :data:`~uq_deltawing.struct_kernel.MAX_MODES`
+    modes, :func:`march_chunk` above that): allocates the tile state (one flat array, see
     :func:`uq_deltawing.struct_kernel.layout`) and runs :func:`_march2`; ``stats`` (4,)
     int64 accumulates the lane counts of the profile (:data:`STATS`)."""
     n = smp.kl.shape[0]
+    if n > sk.MAX_MODES:  # the generated code would take minutes to compile
+        return march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win)
     T = TILE
     lay = sk.layout(n)
     S = np.zeros(lay["rows"] * T)

@@ -43,6 +43,13 @@ from numba.extending import overload
 from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
 from uq_deltawing.kernel_common import TILE
 
+#: Most modes the passes are generated for. The code grows as ``n^4`` (the cubic's
+#: ``n_mono x n`` terms, written out in each of the four passes) and so does its compile
+#: time: 3 s for one derivative of 3 modes, 20 s for 6 (and no longer vectorized well:
+#: 6.4 GFLOP/s against 16 for 3 modes), minutes for 10; above it the loop keeps the
+#: run-time loops of :func:`uq_deltawing.loop_kernel.march_chunk`.
+MAX_MODES = 4
+
 #: Row blocks of the tile state ``S`` (rows of TILE samples): 2n rows each, then n rows
 #: each, then one row each. All of a substep's per-sample arrays are rows of one flat
 #: array indexed with compile-time offsets, so the compiler can prove that the passes'
@@ -90,6 +97,13 @@ class _Gen:
         self.lay = layout(n)
         self.pad = "        "
         self.lines: list[str] = []
+        self.consts: set[int] = set()
+
+    def k(self, j: int) -> str:
+        """Constant ``K[j]``, read into a local before the loop over samples: loads of
+        ``K`` inside the loop would each need an overlap test against the stores."""
+        self.consts.add(j)
+        return f"k{j}"
 
     def s(self, name: str, i: int = 0) -> str:
         return f"S[{(self.lay[name] + i) * TILE} + b]"
@@ -119,8 +133,8 @@ class _Gen:
         n = self.n
         kv, kc = n * n, 2 * n * n
         for o in range(n):
-            lin = " + ".join(f"K[{o * n + i}] * q{i}" for i in range(n))
-            vel = " + ".join(f"K[{kv + o * n + i}] * v{i}" for i in range(n))
+            lin = " + ".join(f"{self.k(o * n + i)} * q{i}" for i in range(n))
+            vel = " + ".join(f"{self.k(kv + o * n + i)} * v{i}" for i in range(n))
             self.add(f"g{o} = {self.s('G0', o)} + gh * ({lin}) + ghu * ({vel})")
         for r in range(n):
             for t in range(r, n):
@@ -129,7 +143,7 @@ class _Gen:
         for m, (r, t, u) in enumerate(itertools.combinations_with_replacement(range(n), 3)):
             self.add(f"m{m} = p{r}_{t} * q{u}")
             for o in range(n):
-                terms[o].append(f"K[{kc + m * n + o}] * m{m}")
+                terms[o].append(f"{self.k(kc + m * n + o)} * m{m}")
         for o in range(n):
             self.add(
                 f"c{o} = " + " + ".join(terms[o]),
@@ -139,8 +153,9 @@ class _Gen:
     def compile(
         self, name: str, args: str, head: tuple[str, ...] = (), tail: tuple[str, ...] = ()
     ) -> Callable:
+        hoist = [f"    k{j} = K[{j}]" for j in sorted(self.consts)]
         src = "\n".join(
-            [f"def {name}({args}):", *head, "    for b in range(W):", *self.lines, *tail]
+            [f"def {name}({args}):", *head, *hoist, "    for b in range(W):", *self.lines, *tail]
         )
         ns: dict = {}
         exec(compile(src + "\n", f"<uq_deltawing.struct_kernel.{name}>", "exec"), ns)  # noqa: S102
