@@ -142,6 +142,72 @@ def product(MT, H, w0, p, W, P):
             P[o, l + 1] = b0
 
 
+@numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
+def product1(MT, H, w0, W, P):
+    """:func:`product` for a history of one block (a dense recursion: the window is the
+    state, and the input follows it): ``P[o, l] = sum_j MT[o, j] H[l, w0 + j]`` over one
+    contiguous run of ``MT.shape[1]`` entries, a whole number of vectors (``MT`` padded
+    with zero columns, ``H`` with zeros), so the sums have no scalar remainder; the same
+    fixed order for every pair of samples, as in :func:`product`."""
+    R = MT.shape[0]
+    J = MT.shape[1]
+    R4 = R - R % 4
+    for l in range(0, W, 2):
+        H0 = H[l, w0 : w0 + J]
+        H1 = H[l + 1, w0 : w0 + J]
+        for o in range(0, R4, 4):
+            M0 = MT[o]
+            M1 = MT[o + 1]
+            M2 = MT[o + 2]
+            M3 = MT[o + 3]
+            a0 = 0.0
+            a1 = 0.0
+            a2 = 0.0
+            a3 = 0.0
+            b0 = 0.0
+            b1 = 0.0
+            b2 = 0.0
+            b3 = 0.0
+            for j in range(J):
+                h0 = H0[j]
+                h1 = H1[j]
+                m0 = M0[j]
+                m1 = M1[j]
+                m2 = M2[j]
+                m3 = M3[j]
+                a0 += m0 * h0
+                a1 += m1 * h0
+                a2 += m2 * h0
+                a3 += m3 * h0
+                b0 += m0 * h1
+                b1 += m1 * h1
+                b2 += m2 * h1
+                b3 += m3 * h1
+            P[o, l] = a0
+            P[o + 1, l] = a1
+            P[o + 2, l] = a2
+            P[o + 3, l] = a3
+            P[o, l + 1] = b0
+            P[o + 1, l + 1] = b1
+            P[o + 2, l + 1] = b2
+            P[o + 3, l + 1] = b3
+        for o in range(R4, R):
+            M0 = MT[o]
+            a0 = 0.0
+            b0 = 0.0
+            for j in range(J):
+                m0 = M0[j]
+                a0 += m0 * H0[j]
+                b0 += m0 * H1[j]
+            P[o, l] = a0
+            P[o, l + 1] = b0
+
+
+#: Columns of the one-block product are padded to a multiple of this (AVX-512 doubles
+#: times an unroll of 2: the loop over a pair's history then has no scalar remainder).
+PAD = 16
+
+
 @numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
 def _deriv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W):
     """:func:`uq_deltawing.simd_kernel._deriv` for samples 0..W-1, compiled without
@@ -562,7 +628,13 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats):  # noqa: 
     Dm = cpl.D
     K = sk.constants(Dm[:, 1 : 1 + n], Dm[:, 1 + n :], cpl.coef)
     p = n_blk * pn
-    H = np.zeros((T, 2 * p + MT.shape[1] - p))
+    if n_blk == 1:  # one contiguous run, padded: see product1
+        J = MT.shape[1]
+        Jp = -(-J // PAD) * PAD
+        MT = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, Jp - J))))
+        H = np.zeros((T, pn + Jp))
+    else:
+        H = np.zeros((T, 2 * p + MT.shape[1] - p))
     P = np.zeros((MT.shape[0], T))
     NS = np.zeros(T, dtype=np.int64)
     diverged = np.zeros(T, dtype=np.bool_)
@@ -639,7 +711,10 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
                 for i in range(n):
                     H[l, 2 * p + 1 + i] = h[b] * Z0[i, l]
                     H[l, 2 * p + 1 + n + i] = hU[b] * Z0[n + i, l]
-            product(MT, H, (pos + 1) * pn, p, W, P)
+            if n_blk == 1:
+                product1(MT, H, pn, W, P)
+            else:
+                product(MT, H, (pos + 1) * pn, p, W, P)
             for o in range(r):
                 for l in range(W):
                     G0[o, l] = g[lo + l] * P[pn + o, l]
