@@ -60,7 +60,7 @@ def flops(sz: dict, passes: float, nsub: float, loop: str, ver: int) -> float:
         aero = 2 * (pn + r) * (p + m) + r + 2 * n
     else:
         aero = 2 * (pn + r) * p + 2 * pn * m + 2 * r * (pn + m) + r + 2 * n
-    deriv = sk.deriv_flops(n) if ver == 2 else deriv_v1_flops(n)
+    deriv = sk.deriv_flops(n) if ver == 2 and n <= sk.MAX_MODES else deriv_v1_flops(n)
     return aero + nsub * ((passes + 2) * deriv + 54 * n + 10 * n * passes)
 
 
@@ -126,6 +126,12 @@ _J = dict(fastmath=LOOP_FASTMATH, error_model="numpy", _nrt=False)
 def _rep_product(MT, H, w0, p, W, P, reps):
     for _ in range(reps):
         loop_kernel.product(MT, H, w0, p, W, P)
+
+
+@numba.njit(**_J)
+def _rep_product1(MT, H, w0, W, P, reps):
+    for _ in range(reps):
+        loop_kernel.product1(MT, H, w0, W, P)
 
 
 @numba.njit(**_J)
@@ -205,8 +211,15 @@ def profile(fid: str, got: dict) -> None:
         MT = small(pn + sa.D.shape[0], p + m_u)
         H = small(T, 2 * p + m_u)
         P = np.empty((MT.shape[0], T))
-        prod = _timer(_rep_product, (MT, H, 0, p, W, P), max(1, reps // 10)) / W
+        prod1 = _timer(_rep_product, (MT, H, 0, p, W, P), max(1, reps // 10)) / W
+        prod2 = prod1
+        if n_blk == 1 and gen:  # v2: one padded run (loop_kernel.product1)
+            Jp = -(-MT.shape[1] // loop_kernel.PAD) * loop_kernel.PAD
+            MTp = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, Jp - MT.shape[1]))))
+            Hp = small(T, pn + Jp)
+            prod2 = _timer(_rep_product1, (MTp, Hp, pn, W, P), max(1, reps // 10)) / W
         for ver in (1, 2):
+            prod = prod1 if ver == 1 else prod2
             per, _, passes, nsub, steps = keep["compiled", ver, aero]
             st = keep["compiled", 2, aero][1]  # lane counts (v2 counts them; v1 the same)
             run_ = st[0] / max(st[2], 1)  # corrector lanes run per Hamming substep

@@ -27,6 +27,16 @@ step's input ``u``. The delay line of the vortex lattice has ``n_blk = L`` block
 ``ns`` shed circulations; a dense recursion ``(A, B, C, D)`` has one block, its state
 ``x``. The loop itself (:func:`_march`) is compiled without reference counting; its
 wrapper :func:`march_chunk` allocates the work arrays.
+
+Two versions of the structural part (:data:`VERSION`): 1, the loops over modes and
+monomials at run time, one pass over the tile per term (:func:`march_chunk`,
+:func:`_march`); 2, the default, the substep as a few passes whose bodies are generated
+for the mode count (:mod:`uq_deltawing.struct_kernel`), the tile state in one flat array,
+and a one-block history's product as one padded run (:func:`product1`)
+(:func:`march_chunk2`, :func:`_march2`; version 1 above
+:data:`uq_deltawing.struct_kernel.MAX_MODES` modes). Note that numba's cache of
+:func:`_march2` does not see edits to :mod:`uq_deltawing.struct_kernel` (it is keyed on
+this file): clear ``__pycache__`` after changing the generator.
 """
 
 from __future__ import annotations
