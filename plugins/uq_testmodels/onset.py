@@ -14,6 +14,12 @@ with the boundary ``m = 0``, curved when ``k != 0``. Two onsets ``F`` (nondecrea
     ``F = 0`` below, ``h tanh(sqrt(m))`` above: a square-root onset whose branch levels off
     towards ``h``, so no quadratic fits it over the whole post-bifurcation region (the
     delta wing's limit-cycle branches look like this).
+``"bend"`` (supercritical, saturating, then re-steepening: a branch that bends twice)
+    ``F = 0`` below, ``h [tanh(sqrt(2 m / m_b)) + b (tanh((m - m_b) / s) + tanh(m_b / s)) / 2]``
+    above: the square-root onset levels off by ``m ~ m_b`` and then climbs again by
+    ``b h`` over a width ``s`` around ``m_b`` (``bend_at``, ``bend_width``,
+    ``bend_height``); an S-shaped branch between a few runs, which neither a quadratic in
+    the inputs nor one in ``y^2`` follows.
 
 Because ``F`` is monotone, ``y > L`` exactly when ``m > m_L`` (:meth:`OnsetModel.margin_at`),
 and for independent normal inputs ``m = q(x_1) + R`` with ``q`` a quadratic and
@@ -31,6 +37,7 @@ name                      d    onset   boundary
 ``supercritical-onset``   1    sqrt    ``x1 = 1.05``
 ``curved-boundary``       2    jump    parabola ``m = 5 z + 10 z2 + 100 z^2 - 1``
 ``boundary-4d``           4    sqrt    slightly curved hypersurface in 4 inputs
+``bending-onset``         1    bend    ``x1 = 1.05``, the bend at ``x1 = 1.15``
 ========================  ===  ======  =========================================
 """
 
@@ -42,13 +49,14 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import stats
+from scipy.optimize import brentq
 from scipy.special import roots_legendre
 
 from uqcore.errors import UQInputError
 from uqcore.model import InputSpec, Model, OutputSpec
 from uqcore.params import RandomParameter
 
-ONSETS = ("jump", "sqrt", "saturating")
+ONSETS = ("jump", "sqrt", "saturating", "bend")
 SMALL = 0.01  # eps: the pre-bifurcation response of the jump is below eps * height
 N_QUAD = 96  # Gauss-Legendre nodes per smooth piece
 
@@ -81,6 +89,8 @@ class OnsetModel(Model):
         ``c``: the boundary ``m = 0`` passes through ``x = 1`` only for ``c = 0``.
     height
         ``h``, the size of the post-bifurcation response.
+    bend_at, bend_width, bend_height
+        ``m_b > 0``, ``s > 0`` and ``b >= 0`` of the ``"bend"`` onset (ignored otherwise).
     """
 
     name: ClassVar[str] = "onset"
@@ -95,6 +105,9 @@ class OnsetModel(Model):
         curvature: float | None = None,
         offset: float | None = None,
         height: float = 1.0,
+        bend_at: float | None = None,
+        bend_width: float | None = None,
+        bend_height: float | None = None,
     ) -> None:
         d = self._defaults
         onset = d["onset"] if onset is None else onset
@@ -102,7 +115,7 @@ class OnsetModel(Model):
             raise UQInputError(
                 f"model.{self.name}.onset",
                 f"unknown onset {onset!r}",
-                "use jump, sqrt or saturating",
+                "use jump, sqrt, saturating or bend",
             )
         weights = d["weights"] if weights is None else weights
         try:
@@ -121,19 +134,28 @@ class OnsetModel(Model):
             "curvature": d["curvature"] if curvature is None else curvature,
             "offset": d["offset"] if offset is None else offset,
             "height": height,
+            "bend_at": d.get("bend_at", 1.0) if bend_at is None else bend_at,
+            "bend_width": d.get("bend_width", 0.25) if bend_width is None else bend_width,
+            "bend_height": d.get("bend_height", 0.6) if bend_height is None else bend_height,
         }
         for key, value in scalars.items():
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise UQInputError(f"model.{self.name}.{key}", f"must be a number, got {value!r}")
             if not np.isfinite(value):
                 raise UQInputError(f"model.{self.name}.{key}", f"must be finite, got {value!r}")
-        if scalars["height"] <= 0:
-            raise UQInputError(f"model.{self.name}.height", "must be positive")
+        for key in ("height", "bend_at", "bend_width"):
+            if scalars[key] <= 0:
+                raise UQInputError(f"model.{self.name}.{key}", "must be positive")
+        if scalars["bend_height"] < 0:
+            raise UQInputError(f"model.{self.name}.bend_height", "must be >= 0")
         self.onset = onset
         self.weights = w
         self.curvature = float(scalars["curvature"])
         self.offset = float(scalars["offset"])
         self.height = float(scalars["height"])
+        self.bend_at = float(scalars["bend_at"])
+        self.bend_width = float(scalars["bend_width"])
+        self.bend_height = float(scalars["bend_height"])
         self.inputs = tuple(
             InputSpec(f"x{i + 1}", "1", 1.0, None, None, f"input {i + 1}") for i in range(self.dim)
         )
@@ -152,6 +174,11 @@ class OnsetModel(Model):
             return np.where(m < 0, SMALL * h * np.exp(np.minimum(m, 0.0)), h * (1 + 0.5 * m))
         if self.onset == "saturating":
             return h * np.tanh(np.sqrt(np.maximum(m, 0.0)))
+        if self.onset == "bend":
+            mb, sb, b = self.bend_at, self.bend_width, self.bend_height
+            mp = np.maximum(m, 0.0)
+            step = 0.5 * b * (np.tanh((mp - mb) / sb) + np.tanh(mb / sb))
+            return h * (np.tanh(np.sqrt(2.0 * mp / mb)) + step)
         return h * np.sqrt(np.maximum(m, 0.0))
 
     def margin_at(self, level: float) -> float:
@@ -167,6 +194,18 @@ class OnsetModel(Model):
             return -np.inf
         if self.onset == "saturating":
             return np.inf if level >= h else float(np.arctanh(level / h) ** 2)
+        if self.onset == "bend":
+            top = h * (
+                1.0 + 0.5 * self.bend_height * (1.0 + np.tanh(self.bend_at / self.bend_width))
+            )
+            if level >= top:
+                return np.inf
+            if level == 0:
+                return 0.0
+            hi = self.bend_at
+            while self.response(hi) <= level:
+                hi *= 2.0
+            return float(brentq(lambda m: float(self.response(m)) - level, 0.0, hi, xtol=1e-14))
         return float((level / h) ** 2)
 
     def _evaluate(self, batch: dict[str, NDArray[np.float64]]) -> dict[str, NDArray]:
@@ -234,9 +273,11 @@ class OnsetModel(Model):
         """Exact ``E[y]`` for independent normal inputs ``random``."""
         mu1, s1, mu_r, s_r = self._structure(random)
         if s_r == 0:
-            return self._expect_x1(
-                lambda x: self.response(self._q(x) + mu_r), mu1, s1, self._q_roots(-mu_r)
-            )
+            breaks = self._q_roots(-mu_r)
+            if self.onset == "bend":  # the steep part of the bend: its own pieces
+                for t in (-2.0, 0.0, 2.0):
+                    breaks += self._q_roots(self.bend_at + t * self.bend_width - mu_r)
+            return self._expect_x1(lambda x: self.response(self._q(x) + mu_r), mu1, s1, breaks)
 
         def inner(x: NDArray[np.float64]) -> NDArray[np.float64]:
             # E_R[F(a + R)], split where a + R = 0; x has shape (pieces, nodes)
@@ -307,4 +348,20 @@ class Boundary4D(OnsetModel):
         "weights": [6.0, 8.0, -4.0, 3.0],
         "curvature": 30.0,
         "offset": 0.8,
+    }
+
+
+class BendingOnset(OnsetModel):
+    """1-D onset at ``x1 = 1.05`` whose branch levels off and climbs again near ``x1 = 1.15``."""
+
+    name: ClassVar[str] = "bending-onset"
+    dim: ClassVar[int] = 1
+    _defaults: ClassVar[dict] = {
+        "onset": "bend",
+        "weights": [10.0],
+        "curvature": 0.0,
+        "offset": 0.5,
+        "bend_at": 1.0,
+        "bend_width": 0.25,
+        "bend_height": 0.6,
     }

@@ -8,7 +8,13 @@ import uqcore
 from uq_testmodels.hopf import HopfOscillator
 from uq_testmodels.ishigami import Ishigami
 from uq_testmodels.jump import Jump
-from uq_testmodels.onset import Boundary4D, CurvedBoundary, SubcriticalOnset, SupercriticalOnset
+from uq_testmodels.onset import (
+    BendingOnset,
+    Boundary4D,
+    CurvedBoundary,
+    SubcriticalOnset,
+    SupercriticalOnset,
+)
 
 
 @uqcore.hookimpl
@@ -17,5 +23,5 @@ def register_models(register: Callable[..., None]) -> None:
     register("ishigami", Ishigami)
     register("jump", Jump)
     register("hopf", HopfOscillator)
-    for cls in (SubcriticalOnset, SupercriticalOnset, CurvedBoundary, Boundary4D):
+    for cls in (SubcriticalOnset, SupercriticalOnset, CurvedBoundary, Boundary4D, BendingOnset):
         register(cls.name, cls)

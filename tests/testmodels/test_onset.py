@@ -102,3 +102,55 @@ def test_a_boundary_beyond_the_tails_leaves_the_statistics_finite():
     random = _normal_inputs(model)
     assert model.mean(random) == pytest.approx(31.0, rel=1e-12)
     assert model.exceedance(0.5, random) == pytest.approx(1.0, abs=1e-12)
+
+
+@pytest.mark.parametrize(("mean", "std"), [(1.0, 0.1), (1.02, 0.07)])
+def test_bending_onset_exact_statistics(mean, std):
+    model = uqcore.load_model("bending-onset")
+    random = _normal_inputs(model, mean, std)
+    n = 200_000
+    _, y = _sample(model, n, seed=3 + int(100 * mean), mean=mean, std=std)
+    # the branch levels off, then climbs again: its slope has a minimum between two maxima
+    x = np.linspace(1.06, 1.15, 91)  # from past the onset to the bend (x1 = 1.15)
+    slope = np.gradient(model.evaluate({"x1": x})["y"], x)
+    assert slope.min() < 0.5 * slope[0] and slope.min() < 0.5 * slope[-1]
+    for level in (0.005, 0.5, 0.9, 1.2, 1.5):
+        p = model.exceedance(level, random)
+        tol = 4.5 * np.sqrt(max(p * (1 - p), 1e-4) / n)
+        assert abs(np.mean(y > level) - p) < tol, (level, p)
+    assert model.exceedance(2.0, random) == 0.0
+    assert abs(y.mean() - model.mean(random)) < 4.5 * y.std() / np.sqrt(n)
+    for level in (0.003, 0.2, 0.9, 1.3):
+        m = model.margin_at(level)
+        assert model.response(m + 1e-9) > level >= model.response(m - 1e-9)
+
+
+@pytest.mark.parametrize("d", [1, 2])
+def test_bend_family_exact_probability_matches_monte_carlo(d):
+    from uq_testmodels.bend import case_model, draw_case, normal_inputs
+
+    rng = np.random.default_rng(99)
+    n = 200_000
+    for j in range(2):
+        case = draw_case(rng, d)
+        model = case_model(d, case["params"])
+        X = 1 + case["sigma"] * np.random.default_rng(j).standard_normal((n, d))
+        y = model.evaluate({f"x{i + 1}": X[:, i] for i in range(d)})["y"]
+        assert np.mean(model.margin(X) > 0) == pytest.approx(case["p2"], abs=0.01)
+        for level in case["levels"]:
+            p = model.exceedance(level, normal_inputs(d, case["sigma"]))
+            assert 0.02 < p < case["p2"]
+            assert abs(np.mean(y > level) - p) < 4.5 * np.sqrt(p * (1 - p) / n), (j, level)
+
+
+@pytest.mark.parametrize(
+    ("options", "field"),
+    [
+        ({"bend_at": 0.0}, "bend_at"),
+        ({"bend_width": -1.0}, "bend_width"),
+        ({"bend_height": -0.1}, "bend_height"),
+    ],
+)
+def test_bad_bend_options(options, field):
+    with pytest.raises(UQInputError, match=rf"^model\.bending-onset\.{field}: "):
+        uqcore.load_model("bending-onset", **options)

@@ -1,0 +1,152 @@
+"""Adaptive two-region designs on the bending-branch family (``uq_testmodels/bend.py``).
+
+Random cases (``--cases`` per dimension, 1-D and 2-D, from ``--seed``, default 11: the
+development seed, not the held-out 2026) whose region-2 branch levels off and climbs
+again between the runs, one level crossing the bend, one nearer the boundary. Exact
+``P(y > L)`` by the model's quadrature. Designs as in ``bench_adaptive_analytic.py``: an
+LHS of the paper's budget (8 runs in 1-D, 15 in 2-D), or an LHS of 4 / 12 runs and then
+``suggest`` one run at a time; ``--designs`` LHS seeds per case, two levels each. One row
+per (d, surrogate, design): median and 90th percentile of ``|P_surrogate - P_exact|``,
+coverage and mean width of the 95% interval of ``statistic_intervals``.
+
+Run:  python examples/benchmarks/bench_adaptive_bend.py [--cases 4] [--designs 20]
+      [--mc 20000] [--seed 11] [--methods LABEL-SUBSTRING ...] [--only LHS|adaptive]
+      [--per-case]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+from scipy import stats
+from scipy.stats import qmc
+from uq_testmodels.bend import case_model, draw_case, normal_inputs
+
+import uqcore
+
+AUTO = {"region2_model": "auto"}
+CLASSIFIER = {"boundary": "classifier", "boundary_estimate": "midpoint", "region2_model": "auto"}
+METHODS = {
+    # d: [(label, surrogate, params)]
+    1: [
+        ("two-region (anchored, region 2 auto)", "two-region-quadratic", AUTO),
+        ("gp", "gp", {}),
+    ],
+    2: [
+        ("change-surface (anchored, region 2 auto)", "change-surface", AUTO),
+        ("change-surface classifier (midpoint, region 2 auto)", "change-surface", CLASSIFIER),
+        ("gp", "gp", {}),
+    ],
+}
+BUDGET = {1: 8, 2: 15}
+INITIAL = {1: 4, 2: 12}
+
+
+def lhs(d: int, n: int, seed: int, sigma: float) -> np.ndarray:
+    """A Latin hypercube of ``n`` points mapped to N(1, sigma) inputs."""
+    return 1.0 + sigma * stats.norm.ppf(qmc.LatinHypercube(d=d, seed=seed).random(n))
+
+
+def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
+    """The estimates and 95% intervals of P(y > L) from one design."""
+    d, levels = case["d"], case["levels"]
+
+    def full(X):
+        return model.evaluate({f"x{i + 1}": X[:, i] for i in range(d)})["y"]
+
+    s = uqcore.load_surrogate(surrogate, **params)
+    X = lhs(d, INITIAL[d] if adaptive else BUDGET[d], seed, case["sigma"])
+    y = full(X)
+    while len(y) < BUDGET[d]:
+        idx = s.suggest(X, y, X_mc, 1, levels=levels)
+        X = np.vstack([X, X_mc[idx]])
+        y = np.concatenate([y, full(X_mc[idx])])
+    s.fit(X, y)
+    report = s.statistic_intervals(X, y, X_mc, levels)
+    return [(e["estimate"], e["interval"]) for e in report["exceedance"]]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--cases", type=int, default=4, help="cases per dimension")
+    ap.add_argument("--designs", type=int, default=20)
+    ap.add_argument("--mc", type=int, default=20_000)
+    ap.add_argument("--seed", type=int, default=11)
+    ap.add_argument("--dims", type=int, nargs="*", default=[1, 2])
+    ap.add_argument("--methods", nargs="*", default=None, help="label substrings to run")
+    ap.add_argument("--exclude", nargs="*", default=None, help="label substrings to skip")
+    ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
+    ap.add_argument("--per-case", action="store_true")
+    args = ap.parse_args()
+    warnings.simplefilter("ignore")
+    rng = np.random.default_rng(args.seed)
+    cases = [draw_case(rng, d) for d in (1, 2) for _ in range(args.cases)]
+    print("| case | d | sigma | P(region 2) | bend m_b, s, b | levels | exact P |")
+    print("|---|---|---:|---:|---|---|---|")
+    exact_all = []
+    for j, case in enumerate(cases):
+        d, p = case["d"], case["params"]
+        model = case_model(d, p)
+        exact = [model.exceedance(L, normal_inputs(d, case["sigma"])) for L in case["levels"]]
+        exact_all.append(exact)
+        print(
+            f"| {j} | {d} | {case['sigma']:.3f} | {case['p2']:.3f} | "
+            f"{p['bend_at']:.2f}, {p['bend_width']:.2f}, {p['bend_height']:.2f} | "
+            f"{', '.join(f'{L:.3f}' for L in case['levels'])} | "
+            f"{', '.join(f'{q:.3f}' for q in exact)} |",
+            flush=True,
+        )
+    print()
+    print(
+        "| d (budget) | surrogate | design | median err | p90 err | coverage | mean width | s/design |"
+    )
+    print("|---|---|---|---:|---:|---:|---:|---:|")
+    for d in args.dims:
+        for label, surrogate, params in METHODS[d]:
+            if args.methods and not any(m in label for m in args.methods):
+                continue
+            if args.exclude and any(m in label for m in args.exclude):
+                continue
+            for adaptive in (False, True):
+                kind = "adaptive" if adaptive else "LHS"
+                if args.only and args.only != kind:
+                    continue
+                errors, covered, widths = [], [], []
+                t0 = time.perf_counter()
+                for j, case in enumerate(cases):
+                    if case["d"] != d:
+                        continue
+                    model = case_model(d, case["params"])
+                    rng_mc = np.random.default_rng(12345 + j)
+                    X_mc = 1.0 + case["sigma"] * rng_mc.standard_normal((args.mc, d))
+                    e_case, c_case, w_case = [], [], []
+                    for seed in range(args.designs):
+                        results = run_design(model, case, surrogate, params, seed, X_mc, adaptive)
+                        for p_exact, (p, (lo, hi)) in zip(exact_all[j], results):
+                            e_case.append(abs(p - p_exact))
+                            c_case.append(lo <= p_exact <= hi)
+                            w_case.append(hi - lo)
+                    if args.per_case:
+                        print(
+                            f"|   case {j} | {label} | {kind} | {np.median(e_case):.4f} | "
+                            f"{np.quantile(e_case, 0.9):.4f} | {np.mean(c_case):.2f} | "
+                            f"{np.mean(w_case):.3f} | |",
+                            flush=True,
+                        )
+                    errors += e_case
+                    covered += c_case
+                    widths += w_case
+                n = sum(c["d"] == d for c in cases) * args.designs
+                print(
+                    f"| {d} ({BUDGET[d]}) | {label} | {kind} | {np.median(errors):.4f} | "
+                    f"{np.quantile(errors, 0.9):.4f} | {np.mean(covered):.2f} | "
+                    f"{np.mean(widths):.3f} | {(time.perf_counter() - t0) / n:.1f} |",
+                    flush=True,
+                )
+
+
+if __name__ == "__main__":
+    main()
