@@ -29,15 +29,48 @@ import uqcore
 
 AUTO = {"region2_model": "auto"}
 CLASSIFIER = {"boundary": "classifier", "boundary_estimate": "midpoint", "region2_model": "auto"}
+EXCEEDANCE = {"acquisition": "exceedance"}
+GP2 = {"region2_model": "gp"}
 METHODS = {
     # d: [(label, surrogate, params)]
     1: [
         ("two-region (anchored, region 2 auto)", "two-region-quadratic", AUTO),
+        (
+            "two-region (anchored, region 2 auto, exceedance)",
+            "two-region-quadratic",
+            AUTO | EXCEEDANCE,
+        ),
+        ("two-region (anchored, region 2 gp)", "two-region-quadratic", GP2),
+        (
+            "two-region (anchored, region 2 gp, exceedance)",
+            "two-region-quadratic",
+            GP2 | EXCEEDANCE,
+        ),
         ("gp", "gp", {}),
     ],
     2: [
         ("change-surface (anchored, region 2 auto)", "change-surface", AUTO),
+        (
+            "change-surface (anchored, region 2 auto, exceedance)",
+            "change-surface",
+            AUTO | EXCEEDANCE,
+        ),
         ("change-surface classifier (midpoint, region 2 auto)", "change-surface", CLASSIFIER),
+        (
+            "change-surface classifier (midpoint, region 2 auto, exceedance)",
+            "change-surface",
+            CLASSIFIER | EXCEEDANCE,
+        ),
+        (
+            "change-surface classifier (midpoint, region 2 gp)",
+            "change-surface",
+            CLASSIFIER | GP2,
+        ),
+        (
+            "change-surface classifier (midpoint, region 2 gp, exceedance)",
+            "change-surface",
+            CLASSIFIER | GP2 | EXCEEDANCE,
+        ),
         ("gp", "gp", {}),
     ],
 }
@@ -114,6 +147,8 @@ def main() -> None:
                 kind = "adaptive" if adaptive else "LHS"
                 if args.only and args.only != kind:
                     continue
+                if not adaptive and "exceedance" in label:
+                    continue  # the acquisition does not touch a fixed design
                 errors, covered, widths = [], [], []
                 t0 = time.perf_counter()
                 for j, case in enumerate(cases):

@@ -19,7 +19,8 @@ def check_fit_data(
     says ``n_samples = N`` so that scikit-learn's estimator checks recognize it.
     """
     X, y = validate_data(estimator, X, y, y_numeric=True, dtype=np.float64)
-    check_size(estimator, X.shape[0], estimator.n_coefficients(X.shape[1]))
+    needed = getattr(estimator, "_provisional_minimum", None)  # a fit inside suggest only
+    check_size(estimator, X.shape[0], needed or estimator.n_coefficients(X.shape[1]))
     return X, np.asarray(y, dtype=float)
 
 

@@ -40,6 +40,7 @@ from uq_surrogates.regions import (
     AnchoredObjective,
     ExtrapolationObjective,
     TwoRegionSurrogate,
+    check_acquisition,
     check_boundary_estimate,
     check_region2_model,
     committee_votes,
@@ -106,9 +107,13 @@ class ChangeSurface(TwoRegionSurrogate):
         (middle of the admissible gap) or ``"extrapolate"`` (where the region-2 fit
         reaches the threshold); the latter two keep the logistic-regression direction.
     region2_model
-        ``"quadratic"`` (default), ``"square"`` or ``"auto"``: as in
+        ``"quadratic"`` (default), ``"square"``, ``"auto"`` or ``"gp"`` (region 2 a
+        Gaussian process, whatever ``region_models`` says): as in
         :class:`~uq_surrogates.two_region.TwoRegionQuadratic`, for a ``"quadratic"``
         region-2 model (its polynomial fitted to ``y |y|`` or not).
+    acquisition
+        ``"boundary"`` (default) or ``"exceedance"``: what :meth:`suggest` targets, as in
+        :class:`~uq_surrogates.two_region.TwoRegionQuadratic`.
 
     Attributes
     ----------
@@ -138,6 +143,7 @@ class ChangeSurface(TwoRegionSurrogate):
         n_grid: int = 15,
         boundary_estimate: str = "anchored",
         region2_model: str = "quadratic",
+        acquisition: str = "boundary",
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -152,6 +158,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.n_grid = n_grid
         self.boundary_estimate = boundary_estimate
         self.region2_model = region2_model
+        self.acquisition = acquisition
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -200,6 +207,19 @@ class ChangeSurface(TwoRegionSurrogate):
         q = (self._boundary_side(C) + votes.sum(axis=0)) / (1 + len(votes))
         return np.maximum(2 * np.minimum(q, 1 - q), in_gap.astype(float))
 
+    def _region2_probability(self, X, y, C, s_c, gap) -> NDArray[np.float64]:
+        """The committee's fraction of region-2 votes (with the fitted boundary) in n-D;
+        where it is unanimous but the candidate lies inside the gap, the gap's linear
+        probability (the base class's, the only freedom in 1-D)."""
+        q_gap = super()._region2_probability(X, y, C, s_c, gap)
+        if X.shape[1] == 1:
+            return q_gap
+        F, Fc = self._committee_features(X), self._committee_features(C)
+        votes = committee_votes(F, y > self.threshold_, Fc, float(self.C))
+        q = (self._boundary_side(C) + votes.sum(axis=0)) / (1 + len(votes))
+        unanimous = (q == 0) | (q == 1)
+        return np.where(unanimous, q_gap, q)
+
     def _interval_committee(self, X, y, X_mc) -> NDArray[np.bool_]:
         """The committee of :meth:`_boundary_doubt` for a classifier boundary (of degree
         2 or more); for the power law (a hyperplane in log coordinates, which cannot see
@@ -235,6 +255,7 @@ class ChangeSurface(TwoRegionSurrogate):
         """The shared two-region checks, known boundary and classifier, regional models."""
         check_region_params(self)
         check_region2_model(self.region2_model)
+        check_acquisition(self.acquisition)
         as_choice(self.boundary, "surrogate.boundary", BOUNDARIES)
         as_choice(self.classifier, "surrogate.classifier", CLASSIFIERS)
         as_int(self.classifier_degree, "surrogate.classifier_degree", low=1, high=10)
@@ -399,7 +420,9 @@ class ChangeSurface(TwoRegionSurrogate):
                 Xk = np.vstack([Xk, Xa])
                 yk = np.concatenate([yk, np.full(len(Xa), self.threshold_)])
                 wk = np.concatenate([wk, wa])
-            if k == 1 and name == "quadratic" and self.region2_model != "quadratic":
+            if k == 1 and self.region2_model == "gp":
+                name, params = "gp", {}
+            elif k == 1 and name == "quadratic" and self.region2_model != "quadratic":
                 degree = fallback_degree(len(yk), d, int(params.get("degree", 2)))
                 squared = region2_squared(self.region2_model, degree, Xk, yk, wk)
                 params = {**params, "squared": squared}

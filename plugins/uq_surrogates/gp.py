@@ -16,15 +16,18 @@ from uq_surrogates._validation import check_fit_data, check_predict_data
 from uqcore.options import as_choice, as_float, as_int, as_optional
 from uqcore.surrogate import Surrogate
 
-KERNELS = ("rbf", "matern32", "matern52")
+KERNELS = ("rbf", "matern32", "matern52", "matern52+linear")
 
 
 def make_kernel(name: str, n_features: int):
     """Constant times anisotropic ``name`` kernel, with bounds suited to scaled inputs."""
-    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, Matern
+    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, DotProduct, Matern
 
     length = np.ones(n_features)
     bounds = (1e-2, 1e3)
+    if name == "matern52+linear":  # plus a linear trend (Bayesian linear regression)
+        trend = ConstantKernel(1.0, (1e-3, 1e3)) * DotProduct(1.0, (1e-2, 1e2))
+        return make_kernel("matern52", n_features) + trend
     if name == "rbf":
         base = RBF(length_scale=length, length_scale_bounds=bounds)
     else:

@@ -167,7 +167,19 @@ def check_boundary_estimate(value: object) -> str:
     return str(value)
 
 
-REGION2_MODELS = ("quadratic", "square", "auto")
+REGION2_MODELS = ("quadratic", "square", "auto", "gp")
+ACQUISITIONS = ("boundary", "exceedance")
+
+
+def check_acquisition(value: object) -> str:
+    """Validate the ``acquisition`` parameter (one of :data:`ACQUISITIONS`)."""
+    if value not in ACQUISITIONS:
+        raise UQInputError(
+            "surrogate.acquisition",
+            f"unknown acquisition {value!r}",
+            f"use one of {', '.join(ACQUISITIONS)}",
+        )
+    return str(value)
 
 
 def check_region2_model(value: object) -> str:
@@ -388,6 +400,16 @@ class TwoRegionSurrogate(Surrogate):
             out.append((Xk, yk, wk, int(mask.sum())))
         return out
 
+    def _has_posterior(self, k: int) -> bool:
+        """Whether region ``k``'s model is a Gaussian process (its own posterior spread)."""
+        from uq_surrogates.gp import GaussianProcess
+
+        return isinstance(self.models_[k], GaussianProcess)
+
+    def _posterior_sd(self, k: int, C: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The posterior sd of region ``k``'s Gaussian process at ``C``."""
+        return np.asarray(self.models_[k].predict(C, return_std=True)[1], dtype=float)
+
     def _leave_one_out_models(self, X: NDArray[np.float64], y: NDArray[np.float64]):
         """``(region, model)`` for each training point left out of its regional fit.
 
@@ -399,7 +421,7 @@ class TwoRegionSurrogate(Surrogate):
 
         for k, (Xk, yk, wk, n_train) in enumerate(self._regional_training(X, y)):
             model = self.models_[k]
-            if len(yk) - 1 < model.n_coefficients(X.shape[1]):
+            if len(yk) - 1 < model.n_coefficients(X.shape[1]) or self._has_posterior(k):
                 continue
             for i in range(n_train):
                 keep = np.arange(len(yk)) != i
@@ -444,16 +466,31 @@ class TwoRegionSurrogate(Surrogate):
 
         n = check_batch(n)
         X, y = np.asarray(X, dtype=float), np.asarray(y, dtype=float)
-        if len(y) < self.n_coefficients(X.shape[1]):
-            return self._suggest_unfitted(X, y, np.asarray(candidates, dtype=float), n)
-        self.fit(X, y)
+        exceedance = check_acquisition(getattr(self, "acquisition", "boundary")) == "exceedance"
+        d = X.shape[1]
+        if len(y) < self.n_coefficients(d):
+            region2 = self._split(y)[1]
+            if not (
+                exceedance and levels is not None and len(y) >= d + 2 and 0 < region2.sum() < len(y)
+            ):
+                return self._suggest_unfitted(X, y, np.asarray(candidates, dtype=float), n)
+            # the exceedance acquisition fits as soon as both classes can be fitted (lower
+            # degrees, fallback_degree): a provisional fit, for this suggestion only
+            self._provisional_minimum = d + 2
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    self.fit(X, y)
+            finally:
+                del self._provisional_minimum
+        else:
+            self.fit(X, y)
         C = check_predict_data(self, candidates)
         if self.single_region_:
             return maximin_indices(X, C, n)
         s_c = self._signed_score(C)
         lo, hi = self._gap(X, y)
         in_gap = (s_c > lo) & (s_c < hi)
-        d = X.shape[1]
         # boundary doubt per candidate (1-D and the fixed-shape change line: the gap)
         disputed = in_gap.astype(float) if d == 1 else self._boundary_doubt(X, y, C, in_gap)
         p_gap = float(disputed.mean())
@@ -462,14 +499,22 @@ class TwoRegionSurrogate(Surrogate):
             int((y <= self.threshold_).sum()) + int(self.anchor_weight > 0),
             int((y > self.threshold_).sum()),
         ]
-        short = [k for k in (0, 1) if counts[k] <= comb(d + 2, 2)]
+        # a region is short with at most a quadratic's coefficients of runs; with the
+        # exceedance acquisition only below them (the quadratic just determined)
+        short = [k for k in (0, 1) if counts[k] + int(exceedance) <= comb(d + 2, 2)]
         if short and p_gap < FILL_BELOW:
             pool = s_c > 0 if short[-1] == 1 else s_c <= 0
             return _complete(maximin_indices(X, C, n, pool=pool, weight=density), X, C, n)
-        # probability in doubt: the boundary band (half of it), and near the levels
-        doubt = np.zeros(len(C))
         levels = [float(L) for L in ([] if levels is None else levels)]
         levels = [L for L in levels if L > self.threshold_]
+        if levels and exceedance:
+            wrong = self._misclassification(X, y, C, s_c, (lo, hi), levels)
+            self.acquisition_error_ = [float(v) for v in wrong.mean(axis=1)]
+            score = density * wrong.sum(axis=0)
+            if score.max() > 0:
+                return maximin_indices(X, C, n, weight=score + 1e-300, cap=LEVEL_SPACING)
+        # probability in doubt: the boundary band (half of it), and near the levels
+        doubt = np.zeros(len(C))
         if levels:
             doubt = self._level_doubt(X, y, C, s_c > 0, levels)
             # only the disputed mass whose region decides an exceedance can move P(y > L)
@@ -492,6 +537,88 @@ class TwoRegionSurrogate(Surrogate):
         if doubt.max() > 0:
             return maximin_indices(X, C, n, weight=doubt + 1e-300, cap=LEVEL_SPACING)
         return maximin_indices(X, C, n)
+
+    def _region2_probability(
+        self, X, y, C, s_c: NDArray[np.float64], gap: tuple[float, float]
+    ) -> NDArray[np.float64]:
+        """The probability that each candidate lies in region 2, given the runs.
+
+        Here the boundary's level is uniform over its gap (its direction fixed): 0 or 1
+        outside the gap, rising linearly in the boundary score across it. See
+        ChangeSurface's override (a committee of boundaries in n-D).
+        """
+        lo, hi = gap
+        q = (s_c > 0).astype(float)
+        if hi > lo:
+            inside = (s_c > lo) & (s_c < hi)
+            q[inside] = (s_c[inside] - lo) / (hi - lo)
+        return q
+
+    def _regional_spread(
+        self, X: NDArray[np.float64], y: NDArray[np.float64], C: NDArray[np.float64]
+    ) -> tuple[list[NDArray[np.float64]], list[NDArray[np.float64]]]:
+        """Both regional fits and their predictive spread at every candidate.
+
+        The spread of region ``k`` is the jackknife sd of its leave-one-out refits
+        (boundary fixed), or, where the fit (nearly) interpolates its points, at least its
+        gap to the fit of one degree lower (the model-form error the jackknife misses):
+        the spreads of :meth:`_level_doubt`, on both sides of the boundary.
+        """
+        f = [self.models_[0].predict(C), self.models_[1].predict(C)]
+        replicates: dict[int, list] = {0: [], 1: []}
+        for k, model in self._leave_one_out_models(X, y):
+            replicates[k].append(model.predict(C))
+        regional = self._regional_training(X, y)
+        spread = []
+        for k in (0, 1):
+            sd = np.zeros(len(C))
+            if self._has_posterior(k):
+                spread.append(self._posterior_sd(k, C))
+                continue
+            if len(replicates[k]) > 1:
+                sd = np.sqrt(jackknife_variance(np.array(replicates[k])))
+            if len(regional[k][1]) <= self.models_[k].n_coefficients(X.shape[1]) + 1:
+                lower = self._lower_degree_prediction(X, y, k, C)
+                if lower is not None:
+                    sd = np.maximum(sd, np.abs(f[k] - lower))
+            spread.append(sd)
+        return f, spread
+
+    def _misclassification(
+        self,
+        X: NDArray[np.float64],
+        y: NDArray[np.float64],
+        C: NDArray[np.float64],
+        s_c: NDArray[np.float64],
+        gap: tuple[float, float],
+        levels: list[float],
+    ) -> NDArray[np.float64]:
+        """Probability that the surrogate's ``1[y > L]`` is wrong, per level and candidate.
+
+        With ``q`` the probability of region 2 (:meth:`_region2_probability`) and each
+        regional fit a normal ``N(f_k, s_k)`` (:meth:`_regional_spread`),
+        ``P(y > L) = (1 - q) Phi((f_1 - L) / s_1) + q Phi((f_2 - L) / s_2)``; the
+        indicator is wrong with probability ``P`` where the surrogate says ``y <= L`` and
+        ``1 - P`` where it says ``y > L`` (AK-MCS's ``Phi(-U)`` of Echard et al. 2011,
+        with the boundary's doubt as a mixture). Candidates are Monte Carlo samples of
+        the inputs, so the mean over them of a row estimates the error in ``P(y > L)``
+        (a bound: errors of both signs count). Shape (levels, candidates).
+        """
+        from scipy import stats
+
+        q = self._region2_probability(X, y, C, s_c, gap)
+        f, sd = self._regional_spread(X, y, C)
+        fitted = np.where(s_c > 0, f[1], f[0])
+        out = np.empty((len(levels), len(C)))
+        for j, L in enumerate(levels):
+            above = []
+            for k in (0, 1):
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    z = np.where(sd[k] > 0, (f[k] - L) / sd[k], np.sign(f[k] - L) * np.inf)
+                above.append(stats.norm.cdf(z))
+            p = (1 - q) * above[0] + q * above[1]
+            out[j] = np.where(fitted > L, 1 - p, p)
+        return out
 
     def _region_decides(self, C: NDArray[np.float64], levels: list[float]) -> NDArray[np.bool_]:
         """Where the region decides an exceedance: the two regional fits fall on
@@ -569,6 +696,9 @@ class TwoRegionSurrogate(Surrogate):
             mask = in2 if k else ~in2
             if not mask.any():
                 continue
+            if self._has_posterior(k):
+                spread[mask] = self._posterior_sd(k, C[mask])
+                continue
             if len(reps) > 1:
                 spread[mask] = np.sqrt(jackknife_variance(np.array(reps)))
             if len(regional[k][1]) <= self.models_[k].n_coefficients(X.shape[1]) + 1:
@@ -583,6 +713,8 @@ class TwoRegionSurrogate(Surrogate):
         """Region ``k``'s polynomial refitted one degree lower, at ``X_mc`` (None if degree 0)."""
         from uq_surrogates.quadratic import QuadraticResponseSurface
 
+        if not isinstance(self.models_[k], QuadraticResponseSurface):
+            return None
         degree = getattr(self.models_[k], "degree", 2)
         if not isinstance(degree, (int, np.integer)) or degree < 1:
             return None
@@ -659,6 +791,16 @@ class TwoRegionSurrogate(Surrogate):
                 g = list(f)
                 g[k] = self._lower_degree_prediction(X, y, k, X_mc)
                 if g[k] is not None:
+                    other = se.statistics_vector(np.where(s > 0, g[1], g[0]), levels)
+                    moved = np.vstack([moved, other])
+        for k in (0, 1):
+            if self._has_posterior(k):
+                # a Gaussian-process region: its posterior band, mu -+ z sigma, on the
+                # points the fitted boundary gives it (the bounds of AK-MCS there)
+                band = z * self._posterior_sd(k, X_mc)
+                for sign in (-1.0, 1.0):
+                    g = list(f)
+                    g[k] = f[k] + sign * band
                     other = se.statistics_vector(np.where(s > 0, g[1], g[0]), levels)
                     moved = np.vstack([moved, other])
         sd = np.sqrt(var)

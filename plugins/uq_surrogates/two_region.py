@@ -23,12 +23,15 @@ from uq_surrogates.regions import (
     AnchoredObjective,
     ExtrapolationObjective,
     TwoRegionSurrogate,
+    check_acquisition,
     check_boundary_estimate,
     check_region2_model,
     fallback_degree,
     region2_squared,
 )
 from uqcore.errors import UQInputError
+
+GP2_KERNEL = "matern52+linear"  # region 2's Gaussian process: a trend, so it extrapolates
 
 
 class TwoRegionQuadratic(TwoRegionSurrogate):
@@ -60,7 +63,14 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         ``"square"`` (a quadratic in ``y |y|``, its signed root predicted: a branch that
         grows like the root of the distance to the boundary) or ``"auto"`` (the one of the
         two with the smaller leave-one-out error on the region-2 runs; the quadratic when
-        the region has too few runs to tell).
+        the region has too few runs to tell) or ``"gp"`` (the ``gp`` surrogate, a
+        Gaussian process, whose posterior spread feeds :meth:`suggest` and the
+        intervals: a branch of any smooth shape between its runs).
+    acquisition
+        What :meth:`suggest` targets when given levels: ``"boundary"`` (the boundary's
+        disputed probability first, then the level crossings) or ``"exceedance"`` (the
+        input-weighted probability that ``1[y > L]`` is wrong, the boundary's doubt and
+        the regional fits' spread together, in the spirit of AK-MCS).
 
     Attributes
     ----------
@@ -91,6 +101,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         n_grid: int = 25,
         boundary_estimate: str = "anchored",
         region2_model: str = "quadratic",
+        acquisition: str = "boundary",
     ) -> None:
         self.threshold = threshold
         self.threshold_fraction = threshold_fraction
@@ -99,11 +110,13 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         self.n_grid = n_grid
         self.boundary_estimate = boundary_estimate
         self.region2_model = region2_model
+        self.acquisition = acquisition
 
     def check_params(self) -> None:
         """Finite threshold, fraction in (0, 1), non-negative anchor weight, a grid size."""
         check_region_params(self)
         check_region2_model(self.region2_model)
+        check_acquisition(self.acquisition)
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics: 6 in 1-D, 12 in 2-D (the paper used 8 and 15 points)."""
@@ -222,6 +235,13 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
                 yk = np.concatenate([yk, np.full(len(Xa), self.threshold_)])
                 weights = np.concatenate([weights, wa])
             squared = False
+            if k == 1 and self.region2_model == "gp" and len(np.unique(Xk, axis=0)) >= 2:
+                from uq_surrogates.gp import GaussianProcess
+
+                self.region2_squared_ = False
+                Xu, idx = np.unique(Xk, axis=0, return_index=True)
+                models.append(GaussianProcess(kernel=GP2_KERNEL).fit(Xu, yk[idx]))
+                continue
             if k == 1:
                 squared = region2_squared(self.region2_model, degs[k], Xk, yk, weights)
                 self.region2_squared_ = squared
