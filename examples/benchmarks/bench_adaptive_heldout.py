@@ -25,7 +25,8 @@ percentile of ``|P_surrogate - P_exact|``, coverage and mean width of the 95% in
 and with ``--per-case`` one row per case.
 
 Run:  python examples/benchmarks/bench_adaptive_heldout.py [--cases 8] [--designs 8]
-      [--mc 20000] [--seed 2026] [--per-case]
+      [--mc 20000] [--seed 2026] [--per-case] [--methods LABEL-SUBSTRING ...]
+      [--only LHS|adaptive]
 """
 
 from __future__ import annotations
@@ -48,6 +49,11 @@ METHODS = {
     # d: [(label, surrogate, params)]
     1: [
         ("two-region (anchored, region 2 auto)", "two-region-quadratic", {"region2_model": "auto"}),
+        (
+            "two-region (anchored, region 2 gp, exceedance)",
+            "two-region-quadratic",
+            {"region2_model": "gp", "acquisition": "exceedance"},
+        ),
         ("gp", "gp", {}),
     ],
     2: [
@@ -61,6 +67,16 @@ METHODS = {
             "change-surface classifier (midpoint, region 2 auto)",
             "change-surface",
             {"boundary": "classifier", "boundary_estimate": "midpoint", "region2_model": "auto"},
+        ),
+        (
+            "change-surface classifier (midpoint, region 2 gp, exceedance)",
+            "change-surface",
+            {
+                "boundary": "classifier",
+                "boundary_estimate": "midpoint",
+                "region2_model": "gp",
+                "acquisition": "exceedance",
+            },
         ),
         ("gp", "gp", {}),
     ],
@@ -148,6 +164,8 @@ def main() -> None:
     ap.add_argument("--mc", type=int, default=20_000)
     ap.add_argument("--seed", type=int, default=2026)
     ap.add_argument("--per-case", action="store_true")
+    ap.add_argument("--methods", nargs="*", default=None, help="label substrings to run")
+    ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
     rng = np.random.default_rng(args.seed)
@@ -175,7 +193,11 @@ def main() -> None:
     print("|---|---|---|---:|---:|---:|---:|---:|")
     for d in (1, 2):
         for label, surrogate, params in METHODS[d]:
+            if args.methods and not any(m in label for m in args.methods):
+                continue
             for adaptive in (False, True):
+                if args.only and args.only != ("adaptive" if adaptive else "LHS"):
+                    continue
                 errors, covered, widths = [], [], []
                 t0 = time.perf_counter()
                 for j, case in enumerate(cases):
