@@ -45,6 +45,13 @@ def onset_study(**changes):
                 "cross_validation": "none",
             },
             {
+                "name": "two-region-quadratic",
+                "label": "exceedance",
+                "params": {"region2_model": "gp", "acquisition": "exceedance"},
+                "design": ADAPTIVE,
+                "cross_validation": "none",
+            },
+            {
                 "name": "gp",
                 "label": "gp",
                 "design": {**ADAPTIVE, "batch": 1},
@@ -126,7 +133,12 @@ def test_results_are_byte_identical_across_batches_executors_and_resume(tmp_path
     assert (tmp_path / "d" / "results.json").read_bytes() == first
     run_study(study.with_run(batch_size=5), tmp_path / "a", resume=True)
     assert (tmp_path / "a" / "results.json").read_bytes() == first
-    for name in ("training_adaptive.csv", "training_gp.csv", "samples.csv"):
+    for name in (
+        "training_adaptive.csv",
+        "training_exceedance.csv",
+        "training_gp.csv",
+        "samples.csv",
+    ):
         assert (tmp_path / "c" / name).read_bytes() == (tmp_path / "a" / name).read_bytes()
 
 
