@@ -272,6 +272,8 @@ def main() -> None:
             for adaptive in (False, True):
                 if args.only and args.only != ("adaptive" if adaptive else "LHS"):
                     continue
+                if not adaptive and "exceedance" in label:
+                    continue  # the acquisition does not touch a fixed design
                 errors, covered, widths = [], [], []
                 t0 = time.perf_counter()
                 for seed in range(args.designs):

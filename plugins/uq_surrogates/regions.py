@@ -507,21 +507,32 @@ class TwoRegionSurrogate(Surrogate):
             return _complete(maximin_indices(X, C, n, pool=pool, weight=density), X, C, n)
         levels = [float(L) for L in ([] if levels is None else levels)]
         levels = [L for L in levels if L > self.threshold_]
-        if levels and exceedance:
-            wrong = self._misclassification(X, y, C, s_c, (lo, hi), levels)
-            self.acquisition_error_ = [float(v) for v in wrong.mean(axis=1)]
-            score = density * wrong.sum(axis=0)
-            if score.max() > 0:
-                return maximin_indices(X, C, n, weight=score + 1e-300, cap=LEVEL_SPACING)
         # probability in doubt: the boundary band (half of it), and near the levels
         doubt = np.zeros(len(C))
         if levels:
-            doubt = self._level_doubt(X, y, C, s_c > 0, levels)
+            if not exceedance:
+                doubt = self._level_doubt(X, y, C, s_c > 0, levels)
             # only the disputed mass whose region decides an exceedance can move P(y > L)
             disputed = disputed * self._region_decides(C, levels)
             p_gap = float(disputed.mean())
             in_gap = in_gap & (disputed > 0)
-        if p_gap > GAP_TOLERANCE and 0.5 * p_gap >= doubt.mean():
+        bisect = p_gap > GAP_TOLERANCE and 0.5 * p_gap >= doubt.mean()
+        if levels and exceedance:
+            wrong, wrong_boundary, wrong_fit = self._misclassification(
+                X, y, C, s_c, (lo, hi), levels
+            )
+            self.acquisition_error_ = [float(v) for v in wrong.mean(axis=1)]
+            # the estimated error in P, split: the boundary's doubt alone (regional fits
+            # taken as exact) against the regional fits' alone (boundary as fitted); the
+            # larger part gets the run: bisection for the boundary, else the most likely
+            # misclassified candidates
+            boundary_part = float(wrong_boundary.sum(axis=0).mean())
+            fit_part = float(wrong_fit.sum(axis=0).mean())
+            bisect = p_gap > GAP_TOLERANCE and boundary_part >= fit_part
+            score = density * wrong.sum(axis=0)
+            if not bisect and score.max() > 0:
+                return maximin_indices(X, C, n, weight=score + 1e-300, cap=LEVEL_SPACING)
+        if bisect:
             if d == 1:
                 band = np.flatnonzero(in_gap)
                 order = band[np.argsort(s_c[band], kind="stable")]
@@ -602,22 +613,28 @@ class TwoRegionSurrogate(Surrogate):
         ``1 - P`` where it says ``y > L`` (AK-MCS's ``Phi(-U)`` of Echard et al. 2011,
         with the boundary's doubt as a mixture). Candidates are Monte Carlo samples of
         the inputs, so the mean over them of a row estimates the error in ``P(y > L)``
-        (a bound: errors of both signs count). Shape (levels, candidates).
+        (a bound: errors of both signs count). Returns (3, levels, candidates): that
+        probability, and its two parts, the boundary's doubt alone (the regional fits
+        taken as exact) and the regional fits' alone (the boundary as fitted).
         """
         from scipy import stats
 
         q = self._region2_probability(X, y, C, s_c, gap)
         f, sd = self._regional_spread(X, y, C)
+        in2 = (s_c > 0).astype(float)
         fitted = np.where(s_c > 0, f[1], f[0])
-        out = np.empty((len(levels), len(C)))
+        out = np.empty((3, len(levels), len(C)))
         for j, L in enumerate(levels):
-            above = []
+            above, exact = [], []
             for k in (0, 1):
                 with np.errstate(divide="ignore", invalid="ignore"):
                     z = np.where(sd[k] > 0, (f[k] - L) / sd[k], np.sign(f[k] - L) * np.inf)
                 above.append(stats.norm.cdf(z))
-            p = (1 - q) * above[0] + q * above[1]
-            out[j] = np.where(fitted > L, 1 - p, p)
+                exact.append((f[k] > L).astype(float))
+            says = fitted > L
+            for i, (r, a) in enumerate(((q, above), (q, exact), (in2, above))):
+                p = (1 - r) * a[0] + r * a[1]
+                out[i, j] = np.where(says, 1 - p, p)
         return out
 
     def _region_decides(self, C: NDArray[np.float64], levels: list[float]) -> NDArray[np.bool_]:
