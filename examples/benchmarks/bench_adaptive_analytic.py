@@ -53,6 +53,17 @@ CASES = {
                 {"region2_model": "auto"},
             ),
             ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
+            (
+                "two-region (anchored, region 2 auto, exceedance)",
+                "two-region-quadratic",
+                {"region2_model": "auto", "acquisition": "exceedance"},
+            ),
+            ("two-region (anchored, region 2 gp)", "two-region-quadratic", {"region2_model": "gp"}),
+            (
+                "two-region (anchored, region 2 gp, exceedance)",
+                "two-region-quadratic",
+                {"region2_model": "gp", "acquisition": "exceedance"},
+            ),
             ("gp", "gp", {}),
         ],
     ),
@@ -71,6 +82,17 @@ CASES = {
                 "two-region-quadratic",
                 {"boundary_estimate": "extrapolate"},
             ),
+            (
+                "two-region (anchored, region 2 auto, exceedance)",
+                "two-region-quadratic",
+                {"region2_model": "auto", "acquisition": "exceedance"},
+            ),
+            ("two-region (anchored, region 2 gp)", "two-region-quadratic", {"region2_model": "gp"}),
+            (
+                "two-region (anchored, region 2 gp, exceedance)",
+                "two-region-quadratic",
+                {"region2_model": "gp", "acquisition": "exceedance"},
+            ),
             ("gp", "gp", {}),
         ],
     ),
@@ -88,6 +110,17 @@ CASES = {
                 "two-region (extrapolate)",
                 "two-region-quadratic",
                 {"boundary_estimate": "extrapolate"},
+            ),
+            (
+                "two-region (anchored, region 2 auto, exceedance)",
+                "two-region-quadratic",
+                {"region2_model": "auto", "acquisition": "exceedance"},
+            ),
+            ("two-region (anchored, region 2 gp)", "two-region-quadratic", {"region2_model": "gp"}),
+            (
+                "two-region (anchored, region 2 gp, exceedance)",
+                "two-region-quadratic",
+                {"region2_model": "gp", "acquisition": "exceedance"},
             ),
             ("gp", "gp", {}),
         ],
@@ -108,6 +141,16 @@ CASES = {
                 "change-surface",
                 {"boundary": "classifier", "boundary_estimate": "midpoint"},
             ),
+            (
+                "change-surface classifier (midpoint, region 2 gp, exceedance)",
+                "change-surface",
+                {
+                    "boundary": "classifier",
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "gp",
+                    "acquisition": "exceedance",
+                },
+            ),
             ("gp", "gp", {}),
         ],
     ),
@@ -121,6 +164,15 @@ CASES = {
                 "change-surface (midpoint, region 2 auto)",
                 "change-surface",
                 {"boundary_estimate": "midpoint", "region2_model": "auto"},
+            ),
+            (
+                "change-surface (midpoint, region 2 gp, exceedance)",
+                "change-surface",
+                {
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "gp",
+                    "acquisition": "exceedance",
+                },
             ),
             ("gp", "gp", {}),
         ],
@@ -220,6 +272,8 @@ def main() -> None:
             for adaptive in (False, True):
                 if args.only and args.only != ("adaptive" if adaptive else "LHS"):
                     continue
+                if not adaptive and "exceedance" in label:
+                    continue  # the acquisition does not touch a fixed design
                 errors, covered, widths = [], [], []
                 t0 = time.perf_counter()
                 for seed in range(args.designs):
