@@ -14,6 +14,9 @@ repository root::
     python examples/validation/converged_config.py rms_next # dt 0.125 and 6 modes, refined
     python examples/validation/converged_config.py scheme   # the step, two time_schemes
     python examples/validation/converged_config.py scheme_cost # march cost, both schemes
+    python examples/validation/converged_config.py msw_calib # root_chord, mid-step-wake
+    python examples/validation/converged_config.py msw_flutter msw_rms # its tables
+    python examples/validation/converged_config.py lattice  # chordwise series, both schemes
 
 The options are those of ``examples/attar_dowell_converged_1d.toml`` (``[model].options``).
 Each table refines one parameter with the others at the chosen level. The linear flutter
@@ -181,8 +184,16 @@ def section_crossover() -> None:
         )
 
 
-def section_flutter() -> None:
-    base = converged_options()
+#: The wake's half step (``time_scheme = "mid-step-wake"``) with the root chord
+#: recalibrated for it to the same onset (``msw_calib``): the candidate of the ``msw_*``
+#: and ``lattice`` sections.
+MID_STEP = {"root_chord": 0.3724, "time_scheme": "mid-step-wake"}
+#: Chordwise panel counts of the ``lattice`` section (each at U dt = 1/80 root chord).
+CHORDWISE = [20, 28, 40, 60]
+
+
+def section_flutter(base: dict[str, Any] | None = None) -> None:
+    base = base or converged_options()
     print("## flutter: linear U_f, f_f at the mean plate; one parameter refined at a time")
     print("chosen:", base)
     print("| refined | change | states | U_f (m/s) | f_f (Hz) | vs chosen |")
@@ -237,8 +248,8 @@ def section_calib() -> None:
         print(f"{modes} modes, root_chord {cs[-1]:.5f} m: natural frequencies (Hz) {freqs}")
 
 
-def section_rms() -> None:
-    base = converged_options()
+def section_rms(base: dict[str, Any] | None = None) -> None:
+    base = base or converged_options()
     print(f"## rms: saturated rms_tip at U = {RMS_SPEEDS} m/s (mean plate)")
     head = " | ".join(f"rms_tip {u:g}" for u in RMS_SPEEDS)
     print(f"| refined | change | {head} | vs chosen | settle_time (s) | wall (s) |")
@@ -317,6 +328,43 @@ def section_scheme_cost() -> None:
         print(f"{s}: {t:.2f} s ({t / best['paper']:.2f} x paper)")
 
 
+def section_msw_calib() -> None:
+    base = {**converged_options(), **MID_STEP}
+    print(f"## msw_calib: root_chord with U_f = {TARGET_ONSET} m/s, time_scheme mid-step-wake")
+    cs, ufs = [converged_options()["root_chord"]], []
+    for _ in range(5):
+        uf, ff = flutter_point(DeltaWingModel(**{**base, "root_chord": cs[-1]}), 20.0, 40.0)
+        ufs.append(uf)
+        print(f"  root_chord {cs[-1]:.5f} m: U_f {uf:.4f} m/s, f_f {ff:.3f} Hz", flush=True)
+        if abs(uf - TARGET_ONSET) < 5e-3:
+            break
+        slope = -1.56 if len(cs) < 2 else np.log(ufs[-1] / ufs[-2]) / np.log(cs[-1] / cs[-2])
+        cs.append(cs[-1] * (TARGET_ONSET / uf) ** (1.0 / slope))
+    uf, ff = flutter_point(DeltaWingModel(**base), 20.0, 40.0)
+    print(f"rounded root_chord {base['root_chord']} m: U_f {uf:.4f} m/s, f_f {ff:.3f} Hz")
+
+
+def section_lattice() -> None:
+    print("## lattice: chordwise panels at U dt = 1/80 root chord, root chord 0.3724 m, mean plate")
+    print(
+        "| time_scheme | n_chordwise | dt_factor | states | U_f (m/s) | "
+        + " | ".join(f"rms_tip {u:g}" for u in RMS_SPEEDS)
+        + " |"
+    )
+    print("|---|---|---|---|---|" + "---|" * len(RMS_SPEEDS))
+    for scheme in ("mid-step-wake", "paper"):
+        for nc in CHORDWISE:
+            options = {**converged_options(), **MID_STEP, "time_scheme": scheme}
+            m = DeltaWingModel(**{**options, "n_chordwise": nc, "dt_factor": nc / 80})
+            uf, _ = flutter_point(m, 20.0, 40.0)
+            m.warm_up()
+            r = " | ".join(f"{v:.4f}" for v in m.evaluate({"velocity": RMS_SPEEDS})["rms_tip"])
+            print(
+                f"| {scheme} | {nc} | {nc / 80:g} | {m.linear.A.shape[0]} | {uf:.3f} | {r} |",
+                flush=True,
+            )
+
+
 def section_modes() -> None:
     base = {**converged_options(), "root_chord": 0.369}  # the 3-mode calibration's chord
     print("## modes: U_f and saturated rms_tip vs n_out_of_plane (the other options chosen)")
@@ -349,6 +397,10 @@ SECTIONS = {
     "rms": section_rms,
     "rms_next": section_rms_next,
     "modes": section_modes,
+    "msw_calib": section_msw_calib,
+    "msw_flutter": lambda: section_flutter({**converged_options(), **MID_STEP}),
+    "msw_rms": lambda: section_rms({**converged_options(), **MID_STEP}),
+    "lattice": section_lattice,
 }
 
 if __name__ == "__main__":
