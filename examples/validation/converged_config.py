@@ -83,11 +83,18 @@ def flutter_point(model: DeltaWingModel, lo: float = 15.0, hi: float = 45.0) -> 
 def refinements(base: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
     """Per parameter: the change that refines it one level from the chosen options."""
     nc, dtf = base["n_chordwise"], base["dt_factor"]
+    finer = 28 if nc == 20 else round(nc * 4 / 3)  # the next chordwise level
     return [
         ("dt_factor (step halved)", {"dt_factor": dtf / 2}),
         # the step is dt_factor root panel chords: scale it to keep the physical step
-        ("n_chordwise (same step)", {"n_chordwise": 28, "dt_factor": round(dtf * 28 / nc, 6)}),
-        ("n_spanwise", {"n_spanwise": 14}),
+        (
+            "n_chordwise (same step)",
+            {"n_chordwise": finer, "dt_factor": round(dtf * finer / nc, 6)},
+        ),
+        (
+            "n_spanwise",
+            {"n_spanwise": 14 if base["n_spanwise"] == 10 else round(base["n_spanwise"] * 1.4)},
+        ),
         ("wake_chords", {"wake_chords": 5.0}),
         ("n_out_of_plane", {"n_out_of_plane": 15}),
         ("mesh", {"mesh": 24}),
