@@ -14,8 +14,6 @@ repository root::
     python examples/validation/converged_config.py rms_next # dt 0.125 and 6 modes, refined
     python examples/validation/converged_config.py scheme   # the step, two time_schemes
     python examples/validation/converged_config.py scheme_cost # march cost, both schemes
-    python examples/validation/converged_config.py msw_calib # root_chord, mid-step-wake
-    python examples/validation/converged_config.py msw_flutter msw_rms # its tables
     python examples/validation/converged_config.py lattice  # chordwise series, both schemes
 
 The options are those of ``examples/attar_dowell_converged_1d.toml`` (``[model].options``).
@@ -191,12 +189,11 @@ def section_crossover() -> None:
         )
 
 
-#: The wake's half step (``time_scheme = "mid-step-wake"``) with the root chord
-#: recalibrated for it to the same onset (``msw_calib``): the candidate of the ``msw_*``
-#: and ``lattice`` sections.
-MID_STEP = {"root_chord": 0.3724, "time_scheme": "mid-step-wake"}
+#: The ``lattice`` section's wing: the earlier 20 x 10 set (3-chord wake, 10 modes) at
+#: the root chord of its mid-step-wake calibration, before the lattice was refined.
+LATTICE_BASE = {"root_chord": 0.3724, "n_spanwise": 10}
 #: Chordwise panel counts of the ``lattice`` section (each at U dt = 1/80 root chord).
-CHORDWISE = [20, 28, 40, 60]
+CHORDWISE = [20, 28, 40, 60, 80]
 
 
 def section_flutter(base: dict[str, Any] | None = None) -> None:
@@ -234,12 +231,12 @@ def section_path() -> None:
 def section_calib() -> None:
     base = converged_options()
     print(f"## calib: root_chord with U_f = {TARGET_ONSET} m/s at the mean plate")
-    # secant in log U_f vs log c (U_f ~ c^-1.56 on the paper-fidelity calibration grid):
-    # first with 3 bending modes from the default chord, then with the chosen modes from
-    # the 3-mode result
-    for modes, start in ((3, 0.34), (base["n_out_of_plane"], 0.369)):
+    # secant in log U_f vs log c (U_f ~ c^-1.56 on the paper-fidelity calibration grid)
+    # with the chosen options, from the root chord of the previous (20 x 10, paper
+    # scheme) configuration
+    for modes, start in ((base["n_out_of_plane"], 0.3676),):
         cs, ufs = [start], []
-        for _ in range(4):
+        for _ in range(5):
             m = DeltaWingModel(**{**base, "n_out_of_plane": modes, "root_chord": cs[-1]})
             uf, ff = flutter_point(m, 20.0, 40.0)
             ufs.append(uf)
@@ -335,24 +332,8 @@ def section_scheme_cost() -> None:
         print(f"{s}: {t:.2f} s ({t / best['paper']:.2f} x paper)")
 
 
-def section_msw_calib() -> None:
-    base = {**converged_options(), **MID_STEP}
-    print(f"## msw_calib: root_chord with U_f = {TARGET_ONSET} m/s, time_scheme mid-step-wake")
-    cs, ufs = [converged_options()["root_chord"]], []
-    for _ in range(5):
-        uf, ff = flutter_point(DeltaWingModel(**{**base, "root_chord": cs[-1]}), 20.0, 40.0)
-        ufs.append(uf)
-        print(f"  root_chord {cs[-1]:.5f} m: U_f {uf:.4f} m/s, f_f {ff:.3f} Hz", flush=True)
-        if abs(uf - TARGET_ONSET) < 5e-3:
-            break
-        slope = -1.56 if len(cs) < 2 else np.log(ufs[-1] / ufs[-2]) / np.log(cs[-1] / cs[-2])
-        cs.append(cs[-1] * (TARGET_ONSET / uf) ** (1.0 / slope))
-    uf, ff = flutter_point(DeltaWingModel(**base), 20.0, 40.0)
-    print(f"rounded root_chord {base['root_chord']} m: U_f {uf:.4f} m/s, f_f {ff:.3f} Hz")
-
-
 def section_lattice() -> None:
-    print("## lattice: chordwise panels at U dt = 1/80 root chord, root chord 0.3724 m, mean plate")
+    print("## lattice: chordwise panels at U dt = 1/80 root chord; 0.3724 m, 10 spanwise")
     print(
         "| time_scheme | n_chordwise | dt_factor | states | U_f (m/s) | "
         + " | ".join(f"rms_tip {u:g}" for u in RMS_SPEEDS)
@@ -361,7 +342,7 @@ def section_lattice() -> None:
     print("|---|---|---|---|---|" + "---|" * len(RMS_SPEEDS))
     for scheme in ("mid-step-wake", "paper"):
         for nc in CHORDWISE:
-            options = {**converged_options(), **MID_STEP, "time_scheme": scheme}
+            options = {**converged_options(), **LATTICE_BASE, "time_scheme": scheme}
             m = DeltaWingModel(**{**options, "n_chordwise": nc, "dt_factor": nc / 80})
             uf, _ = flutter_point(m, 20.0, 40.0)
             m.warm_up()
@@ -404,9 +385,6 @@ SECTIONS = {
     "rms": section_rms,
     "rms_next": section_rms_next,
     "modes": section_modes,
-    "msw_calib": section_msw_calib,
-    "msw_flutter": lambda: section_flutter({**converged_options(), **MID_STEP}),
-    "msw_rms": lambda: section_rms({**converged_options(), **MID_STEP}),
     "lattice": section_lattice,
 }
 
