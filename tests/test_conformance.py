@@ -17,7 +17,13 @@ from uq_surrogates.two_region import TwoRegionQuadratic
 from uq_testmodels.hopf import HopfOscillator
 from uq_testmodels.ishigami import Ishigami
 from uq_testmodels.jump import Jump
-from uq_testmodels.onset import Boundary4D, CurvedBoundary, SubcriticalOnset, SupercriticalOnset
+from uq_testmodels.onset import (
+    BendingOnset,
+    Boundary4D,
+    CurvedBoundary,
+    SubcriticalOnset,
+    SupercriticalOnset,
+)
 
 from uqcore.plugins import get_registry
 from uqcore.testing import (
@@ -36,7 +42,7 @@ MODELS = {
     "hopf": HopfOscillator(),
     **{
         cls.name: cls()
-        for cls in (SubcriticalOnset, SupercriticalOnset, CurvedBoundary, Boundary4D)
+        for cls in (SubcriticalOnset, SupercriticalOnset, CurvedBoundary, Boundary4D, BendingOnset)
     },
     "delta-wing": DeltaWingModel(**DELTA_WING),
 }
