@@ -234,22 +234,22 @@ def section_calib() -> None:
     # secant in log U_f vs log c (U_f ~ c^-1.56 on the paper-fidelity calibration grid)
     # with the chosen options, from the root chord of the previous (20 x 10, paper
     # scheme) configuration
-    for modes, start in ((base["n_out_of_plane"], 0.3676),):
-        cs, ufs = [start], []
-        for _ in range(5):
-            m = DeltaWingModel(**{**base, "n_out_of_plane": modes, "root_chord": cs[-1]})
-            uf, ff = flutter_point(m, 20.0, 40.0)
-            ufs.append(uf)
-            print(
-                f"  {modes} modes, root_chord {cs[-1]:.5f} m: U_f {uf:.4f} m/s, f_f {ff:.3f} Hz",
-                flush=True,
-            )
-            if abs(ufs[-1] - TARGET_ONSET) < 5e-3:
-                break
-            slope = -1.56 if len(cs) < 2 else np.log(ufs[-1] / ufs[-2]) / np.log(cs[-1] / cs[-2])
-            cs.append(cs[-1] * (TARGET_ONSET / ufs[-1]) ** (1.0 / slope))
-        freqs = np.round(m.plate.frequencies_hz[:3], 3)
-        print(f"{modes} modes, root_chord {cs[-1]:.5f} m: natural frequencies (Hz) {freqs}")
+    modes = base["n_out_of_plane"]
+    cs, ufs = [0.3676], []
+    for _ in range(5):
+        m = DeltaWingModel(**{**base, "root_chord": cs[-1]})
+        uf, ff = flutter_point(m, 20.0, 40.0)
+        ufs.append(uf)
+        print(
+            f"  {modes} modes, root_chord {cs[-1]:.5f} m: U_f {uf:.4f} m/s, f_f {ff:.3f} Hz",
+            flush=True,
+        )
+        if abs(ufs[-1] - TARGET_ONSET) < 5e-3:
+            break
+        slope = -1.56 if len(cs) < 2 else np.log(ufs[-1] / ufs[-2]) / np.log(cs[-1] / cs[-2])
+        cs.append(cs[-1] * (TARGET_ONSET / ufs[-1]) ** (1.0 / slope))
+    freqs = np.round(m.plate.frequencies_hz[:3], 3)
+    print(f"{modes} modes, root_chord {cs[-1]:.5f} m: natural frequencies (Hz) {freqs}")
 
 
 def section_rms(base: dict[str, Any] | None = None) -> None:

@@ -4,6 +4,7 @@ import warnings
 
 import numpy as np
 import pytest
+from design_helpers import candidates, run_model
 
 import uqcore
 from uqcore.errors import UQInputError
@@ -17,14 +18,6 @@ def _quiet():
         yield
 
 
-def _candidates(d, n=4000, seed=7):
-    return 1.0 + 0.1 * np.random.default_rng(seed).standard_normal((n, d))
-
-
-def _run(model, X):
-    return model.evaluate({f"x{i + 1}": X[:, i] for i in range(X.shape[1])})["y"]
-
-
 # the boundary (x1 = 1.05) settled by runs on both sides of it, region 2 sparse
 X_BEND = np.array([0.8, 0.9, 1.0, 1.045, 1.055, 1.1, 1.3])[:, None]
 
@@ -35,8 +28,8 @@ def test_exceedance_acquisition_runs_at_the_level_crossing_of_a_bending_branch(r
     level = 1.35  # crossed on the bend's second rise, between the runs at 1.1 and 1.3
     x_level = 1.0 + (model.margin_at(level) + 0.5) / 10.0
     assert 1.1 < x_level < 1.3
-    C = _candidates(1)
-    y = _run(model, X_BEND)
+    C = candidates(1)
+    y = run_model(model, X_BEND)
     s = uqcore.load_surrogate(
         "two-region-quadratic", region2_model=region2_model, acquisition="exceedance"
     )
@@ -52,8 +45,8 @@ def test_exceedance_acquisition_runs_at_the_level_crossing_of_a_bending_branch(r
 def test_exceedance_acquisition_batches_are_distinct_and_deterministic():
     model = uqcore.load_model("curved-boundary")
     X = 1.0 + 0.1 * np.random.default_rng(3).standard_normal((14, 2))
-    y = _run(model, X)
-    C = _candidates(2, n=3000)
+    y = run_model(model, X)
+    C = candidates(2, n=3000)
     picks = []
     for _ in range(2):
         s = uqcore.load_surrogate(
@@ -69,8 +62,8 @@ def test_exceedance_acquisition_fits_before_the_full_coefficient_count():
     # 4 runs, two per class: too few for two quadratics, enough for a provisional fit
     model = uqcore.load_model("bending-onset")
     X = np.array([0.9, 1.0, 1.1, 1.25])[:, None]
-    y = _run(model, X)
-    C = _candidates(1)
+    y = run_model(model, X)
+    C = candidates(1)
     s = uqcore.load_surrogate("two-region-quadratic", region2_model="gp", acquisition="exceedance")
     (k,) = s.suggest(X, y, C, n=1, levels=[0.8, 1.35])
     assert len(s.acquisition_error_) == 2
@@ -82,8 +75,8 @@ def test_exceedance_acquisition_fits_before_the_full_coefficient_count():
 def test_gp_region2_interval_covers_and_persists(tmp_path):
     model = uqcore.load_model("bending-onset")
     X = np.linspace(0.8, 1.3, 10)[:, None]
-    y = _run(model, X)
-    C = _candidates(1, n=20000)
+    y = run_model(model, X)
+    C = candidates(1, n=20000)
     s = uqcore.load_surrogate("two-region-quadratic", region2_model="gp").fit(X, y)
     assert type(s.models_[1]).__name__ == "GaussianProcess"
     levels = [0.9, 1.35]
@@ -107,4 +100,4 @@ def test_bad_acquisition_and_region2_model(surrogate, field, value):
     model = uqcore.load_model("bending-onset")
     X = np.linspace(0.8, 1.3, 10)[:, None]
     with pytest.raises(UQInputError, match=rf"^surrogate\.{field}: .*use one of"):
-        uqcore.load_surrogate(surrogate, **{field: value}).fit(X, _run(model, X))
+        uqcore.load_surrogate(surrogate, **{field: value}).fit(X, run_model(model, X))

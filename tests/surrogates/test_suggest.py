@@ -4,6 +4,7 @@ import warnings
 
 import numpy as np
 import pytest
+from design_helpers import candidates, run_model
 from scipy import stats
 from scipy.stats import qmc
 
@@ -19,14 +20,6 @@ def _quiet():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         yield
-
-
-def _candidates(d, n=4000, seed=7):
-    return 1.0 + 0.1 * np.random.default_rng(seed).standard_normal((n, d))
-
-
-def _run(model, X):
-    return model.evaluate({f"x{i + 1}": X[:, i] for i in range(X.shape[1])})["y"]
 
 
 def test_default_is_greedy_maximin_in_standardized_coordinates():
@@ -46,25 +39,25 @@ def test_default_is_greedy_maximin_in_standardized_coordinates():
 @pytest.mark.parametrize("n", [0, -1, 1.5, True])
 def test_bad_batch(n):
     with pytest.raises(UQInputError, match=r"^design\.batch: "):
-        uqcore.load_surrogate("quadratic").suggest(X_GAP, X_GAP[:, 0], _candidates(1), n=n)
+        uqcore.load_surrogate("quadratic").suggest(X_GAP, X_GAP[:, 0], candidates(1), n=n)
 
 
 def test_one_dimensional_two_region_bisects_the_gap_mass():
     model = uqcore.load_model("subcritical-onset")
-    C = _candidates(1)
+    C = candidates(1)
     s = uqcore.load_surrogate("two-region-quadratic")
     inside = np.sort(C[(C[:, 0] > 1.0) & (C[:, 0] < 1.14), 0])  # nearest region-1 / -2 points
-    (k,) = s.suggest(X_GAP, _run(model, X_GAP), C, n=1)
+    (k,) = s.suggest(X_GAP, run_model(model, X_GAP), C, n=1)
     assert C[k, 0] == inside[len(inside) // 2]  # the median of the gap's probability
-    idx = s.suggest(X_GAP, _run(model, X_GAP), C, n=3)
+    idx = s.suggest(X_GAP, run_model(model, X_GAP), C, n=3)
     np.testing.assert_array_equal(C[idx, 0], inside[(np.arange(1, 4) * len(inside)) // 4])
 
 
 def test_too_few_runs_to_fit_still_bisect_in_one_dimension():
     model = uqcore.load_model("subcritical-onset")
     X = np.array([0.9, 1.0, 1.2, 1.3])[:, None]  # 4 runs, 6 coefficients
-    C = _candidates(1)
-    (k,) = uqcore.load_surrogate("two-region-quadratic").suggest(X, _run(model, X), C)
+    C = candidates(1)
+    (k,) = uqcore.load_surrogate("two-region-quadratic").suggest(X, run_model(model, X), C)
     inside = np.sort(C[(C[:, 0] > 1.0) & (C[:, 0] < 1.2), 0])
     assert C[k, 0] == inside[len(inside) // 2]
 
@@ -72,9 +65,9 @@ def test_too_few_runs_to_fit_still_bisect_in_one_dimension():
 def test_short_region_is_filled_before_a_narrow_gap():
     model = uqcore.load_model("subcritical-onset")
     X = np.array([0.75, 0.85, 0.9, 0.95, 1.0, 1.04, 1.06, 1.3])[:, None]  # 2 in region 2
-    C = _candidates(1)
+    C = candidates(1)
     s = uqcore.load_surrogate("two-region-quadratic")
-    idx = s.suggest(X, _run(model, X), C, n=2)
+    idx = s.suggest(X, run_model(model, X), C, n=2)
     assert np.all(s.region_of(C[idx]) == 2)
 
 
@@ -91,18 +84,18 @@ def test_sequential_design_beats_a_fixed_one_at_the_papers_budget(surrogate, par
     random = [RandomParameter("x1", "normal", {"mean": 1.0, "std": 0.1})]
     levels = (0.5, 1.25)
     exact = np.array([model.exceedance(L, random) for L in levels])
-    C = _candidates(1, 20000)
+    C = candidates(1, 20000)
     err = {"fixed": [], "adaptive": []}
     for seed in range(5):
         s = uqcore.load_surrogate(surrogate, **params)
         X = _lhs(1, 8, seed)
-        s.fit(X, _run(model, X))
+        s.fit(X, run_model(model, X))
         err["fixed"].append(np.abs([np.mean(s.predict(C) > L) for L in levels] - exact))
         X = _lhs(1, 6, seed)
-        y = _run(model, X)
+        y = run_model(model, X)
         while len(y) < 8:
             idx = s.suggest(X, y, C, levels=levels)
-            X, y = np.vstack([X, C[idx]]), np.concatenate([y, _run(model, C[idx])])
+            X, y = np.vstack([X, C[idx]]), np.concatenate([y, run_model(model, C[idx])])
         s.fit(X, y)
         err["adaptive"].append(np.abs([np.mean(s.predict(C) > L) for L in levels] - exact))
     fixed, adaptive = np.mean(err["fixed"]), np.mean(err["adaptive"])
@@ -112,8 +105,8 @@ def test_sequential_design_beats_a_fixed_one_at_the_papers_budget(surrogate, par
 def test_gp_picks_the_least_u_candidate():
     model = uqcore.load_model("supercritical-onset")
     X = _lhs(1, 6, 3)
-    y = _run(model, X)
-    C = _candidates(1, 2000)
+    y = run_model(model, X)
+    C = candidates(1, 2000)
     gp = uqcore.load_surrogate("gp")
     idx = gp.suggest(X, y, C, n=3, levels=[0.5, 1.0])
     mu, sd = gp.predict(C, return_std=True)
@@ -124,12 +117,12 @@ def test_gp_picks_the_least_u_candidate():
     assert k == np.argmax(gp.predict(C, return_std=True)[1])
 
 
-def test_two_dimensional_suggestions_are_the_most_disputed_candidates():
+def test_two_dimensional_suggestions_are_the_most_disputedcandidates():
     model = uqcore.load_model("curved-boundary")
     X = _lhs(2, 15, 0)
-    C = _candidates(2)
+    C = candidates(2)
     s = uqcore.load_surrogate("change-surface", boundary="classifier")
-    y = _run(model, X)
+    y = run_model(model, X)
     idx = s.suggest(X, y, C, n=4)
     lo, hi = s._gap(X, y)
     score = s._signed_score(C)
@@ -146,8 +139,8 @@ def test_two_dimensional_suggestions_are_the_most_disputed_candidates():
 def test_change_line_suggestions_lie_in_the_middle_of_its_gap():
     model = uqcore.load_model("curved-boundary")
     X = _lhs(2, 20, 0)  # 13 and 7 runs: both regions can fit a quadratic
-    y = _run(model, X)
-    C = _candidates(2)
+    y = run_model(model, X)
+    C = candidates(2)
     s = uqcore.load_surrogate("two-region-quadratic")
     idx = s.suggest(X, y, C, n=3)
     assert min((y <= s.threshold_).sum(), (y > s.threshold_).sum()) > 6
@@ -163,9 +156,9 @@ def test_boundary_doubt_that_moves_no_exceedance_is_not_bisected():
     # a branch that grows from zero: in the gap (1.0, 1.14) both regional fits lie below
     # the level 0.8, so where the boundary falls there cannot change P(y > 0.8)
     model = uqcore.load_model("supercritical-onset", onset="saturating")
-    C = _candidates(1)
+    C = candidates(1)
     s = uqcore.load_surrogate("two-region-quadratic")
-    y = _run(model, X_GAP)
+    y = run_model(model, X_GAP)
     (k,) = s.suggest(X_GAP, y, C, n=1, levels=[0.8])
     lo, hi = s._gap(X_GAP, y)
     assert not lo < s._signed_score(C[k : k + 1])[0] < hi
