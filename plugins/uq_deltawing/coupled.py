@@ -49,6 +49,7 @@ from numpy.typing import NDArray
 
 from uq_deltawing import loop_kernel, scalar_kernel, simd_kernel
 from uq_deltawing.aero_step import DelayLineAero, NullAero, StepAero, step_form
+from uq_deltawing.blas import one_thread
 from uq_deltawing.kernel_common import TILE, Coupling, Samples, Window
 from uqcore.errors import UQInputError
 
@@ -74,6 +75,10 @@ def _blas_threads(n: int | None) -> Iterator[None]:
     only contend, badly so on a shared machine). ``None`` leaves BLAS alone."""
     if n is None:
         yield
+        return
+    if int(n) == 1:
+        with one_thread():
+            yield
         return
     try:
         from threadpoolctl import threadpool_limits  # ships with scikit-learn

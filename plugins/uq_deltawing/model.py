@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uq_deltawing import coupled, flutter
+from uq_deltawing.blas import single_threaded
 from uq_deltawing.geometry import (
     CLAMP_END,
     CLAMP_START,
@@ -399,6 +400,7 @@ class DeltaWingModel(Model):
         return DeltaWingGeometry(self.root_chord, self.clamp_start, self.clamp_end)
 
     @cached_property
+    @single_threaded
     def plate(self) -> Any:
         """Structural modal model at the mean (reference) thickness and modulus."""
         from uq_deltawing.structure import plate_model
@@ -418,6 +420,7 @@ class DeltaWingModel(Model):
         )
 
     @cached_property
+    @single_threaded
     def vlm(self) -> Any:
         """The unsteady vortex lattice on the half wing (mirror image at the root)."""
         from uq_deltawing.vlm import UnsteadyVLM, delta_wing_lattice
@@ -431,6 +434,7 @@ class DeltaWingModel(Model):
         )
 
     @cached_property
+    @single_threaded
     def exact_aero(self) -> Any:
         """The exact aerodynamic recursion (:class:`uq_deltawing.vlm.AeroRecursion`) with
         the modal inputs and outputs."""
@@ -445,6 +449,7 @@ class DeltaWingModel(Model):
         return self.vlm.reduced(input_angles, output_weights)
 
     @cached_property
+    @single_threaded
     def aero(self) -> Any:
         """The aerodynamics the march and the flutter analysis use: :attr:`exact_aero`, or
         (``aero = "rom"``) its ``rom_states``-state balanced residualization
@@ -479,6 +484,7 @@ class DeltaWingModel(Model):
         return 0.5 * self.air_density / (self.density * self.root_chord**2)
 
     @cached_property
+    @single_threaded
     def linear(self) -> flutter.LinearCoupling:
         """The linearized coupled system for the flutter analysis."""
         A, B, C, D = self.aero.dense()
@@ -552,6 +558,7 @@ class DeltaWingModel(Model):
             out["q_history"] = res.q_history.transpose(1, 0, 2).copy()
         return ModelOutputs(out, failures=res.failures)
 
+    @single_threaded
     def flutter_speeds(self, thickness: Array, youngs_modulus: Array) -> tuple[Array, Array]:
         """Per-sample linear flutter speed (m/s) and frequency (Hz); NaN when none < 200 m/s."""
         return flutter.flutter_speeds(
@@ -564,6 +571,7 @@ class DeltaWingModel(Model):
         )
 
     # -- reporting ------------------------------------------------------------------------
+    @single_threaded
     def diagnostics(self, inputs: Mapping[str, float] | None = None) -> dict[str, Any]:
         """Frequencies, lift slope, linear flutter speed and frequency at ``inputs``.
 

@@ -142,7 +142,10 @@ def _generalized_modes(
     if len(free) <= 1200 or n >= len(free) // 3:
         lam, vec = scipy.linalg.eigh(Kf.toarray(), Mf.toarray(), subset_by_index=[0, n - 1])
     else:
-        lam, vec = spla.eigsh(Kf.tocsc(), k=n, M=Mf.tocsc(), sigma=0.0, which="LM")
+        # A fixed start vector: ARPACK's default is random, which moved the modes (and
+        # every result) by ~1e-14 from one fresh cache to the next.
+        v0 = np.random.default_rng(0).uniform(-1.0, 1.0, len(free))
+        lam, vec = spla.eigsh(Kf.tocsc(), k=n, M=Mf.tocsc(), sigma=0.0, which="LM", v0=v0)
         order = np.argsort(lam)
         lam, vec = lam[order], vec[:, order]
     vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, Mf @ vec))

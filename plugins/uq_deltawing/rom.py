@@ -58,7 +58,7 @@ __all__ = [
 #: Reductions of a balanced realization.
 METHODS = ("residualize", "truncate")
 #: Version of the cached balanced realizations (bump when :func:`balance` changes).
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 #: Hankel singular values below this fraction of the largest are numerical noise (the
 #: Gramians are formed explicitly, so their square roots resolve about sqrt(eps)).
 RANK_TOL = 1e-9

@@ -56,7 +56,7 @@ from uqcore.errors import UQInputError
 #: triangles). Chosen from the convergence study in docs/validation-structure.md.
 DEFAULT_MESH = 16
 #: Bump when the numerics change, so stale cache entries are not reused.
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 #: Refinement passes around the interior clamp ends (see wing_mesh).
 CLAMP_REFINEMENTS = 4
 
