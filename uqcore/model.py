@@ -84,6 +84,11 @@ class Model:
     #: submitted once, say): an adaptive design, whose runs depend on earlier results,
     #: refuses it.
     callable_repeatedly: ClassVar[bool] = True
+    #: Bump when a change of the model's code changes its results, even by round-off, so
+    #: that evaluations stored before are not reused (a resumed study would otherwise mix
+    #: old and new bits). 0, the default, leaves :meth:`cache_key` as it was before the
+    #: revision existed.
+    numerics_revision: ClassVar[int] = 0
 
     # -- options -------------------------------------------------------------------------
     @classmethod
@@ -107,11 +112,14 @@ class Model:
         return {k: v for k, v in self.get_options().items() if k not in self.non_result_options}
 
     def cache_key(self) -> str:
-        """A stable hash of the model class and its options, for stores and caches."""
-        payload = {
+        """A stable hash of the model class, its options and its numerics revision, for
+        stores and caches."""
+        payload: dict[str, Any] = {
             "model": f"{type(self).__module__}.{type(self).__qualname__}",
             "options": self.result_options(),
         }
+        if self.numerics_revision:
+            payload["numerics_revision"] = self.numerics_revision
         text = json.dumps(payload, sort_keys=True, default=_json_default)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 

@@ -177,6 +177,8 @@ class DeltaWingModel(Model):
 
     name = "delta-wing"
     non_result_options = ("max_steps",)
+    #: 1: the plate modes from a fixed ARPACK start vector and one BLAS thread.
+    numerics_revision = 1
     inputs = (
         InputSpec("thickness", "m", THICKNESS, 1e-5, 0.05, "plate thickness h"),
         InputSpec("youngs_modulus", "Pa", YOUNGS_MODULUS, 1e6, 1e12, "Young's modulus E"),

@@ -1,3 +1,6 @@
+import hashlib
+import json
+
 import numpy as np
 import pytest
 
@@ -52,3 +55,14 @@ def test_options_and_cache_key():
     assert Square(1.0).cache_key() != Square(2.0).cache_key()
     described = Square().describe()
     assert [i["name"] for i in described["inputs"]] == ["x", "k"]
+
+
+def test_numerics_revision_changes_the_key_only_when_set(monkeypatch):
+    payload = {"model": f"{__name__}.Square", "options": Square(1.0).result_options()}
+    legacy = hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+    assert Square.numerics_revision == 0
+    assert Square(1.0).cache_key() == legacy  # revision 0: the key from before revisions
+    monkeypatch.setattr(Square, "numerics_revision", 1)
+    first = Square(1.0).cache_key()
+    monkeypatch.setattr(Square, "numerics_revision", 2)
+    assert len({legacy, first, Square(1.0).cache_key()}) == 3

@@ -151,7 +151,7 @@ def test_options_round_trip_and_the_exact_key_is_unchanged():
     exact = DeltaWingModel(**SMALL)
     assert exact.get_options()["aero"] == "exact" and exact.get_options()["rom_states"] is None
     # the key of the exact model is the one it had before the aero options (and
-    # time_scheme, at its default "paper") existed
+    # time_scheme, at its default "paper") existed, but for its numerics revision
     new_options = ("aero", "rom_states", "time_scheme")
     opts = {
         k: v
@@ -160,6 +160,7 @@ def test_options_round_trip_and_the_exact_key_is_unchanged():
     }
     assert set(Model.result_options(exact)) - set(exact.result_options()) == set(new_options)
     payload = {"model": "uq_deltawing.model.DeltaWingModel", "options": opts}
+    payload["numerics_revision"] = exact.numerics_revision  # the one deliberate change
 
     old = hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
     assert exact.cache_key() == old
