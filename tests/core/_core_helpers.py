@@ -43,3 +43,26 @@ def step_study(**changes: Any) -> dict[str, Any]:
     }
     raw.update(changes)
     return raw
+
+
+def step_cli_args(
+    mc: int = 200,
+    velocities: str = "1.0,1.2",
+    surrogate: bool = True,
+    executor: str | None = "serial",
+    extra: tuple[str, ...] = (),
+) -> list[str]:
+    """``uq run`` flags of a small study on ``core-step`` (the CLI form of
+    :func:`step_study`): 8 design points, ``mc`` Monte Carlo runs, level 0.3."""
+    args = [
+        "--model", "core-step",
+        "--random", "x=normal:1.0:0.2",
+        "--fixed", f"velocity={velocities}",
+        "--design", "core-normal", "--design-size", "8",
+        *(["--surrogate", "core-poly"] if surrogate else []),
+        "--mc", str(mc), "--mc-sampler", "core-normal", "--reference",
+        "--level", "0.3", *extra,
+        *(["--executor", executor] if executor else []),
+        "-q", "--no-figures",
+    ]  # fmt: skip
+    return args

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pytest
 import typer
-from _core_helpers import run_uq
+from _core_helpers import run_uq, step_cli_args
 
 from uqcore.cli import _guarded, main
 from uqcore.study.config import dumps_toml
@@ -32,15 +32,7 @@ from uqcore.surrogate import Surrogate
 nan, inf = math.nan, math.inf
 BIG, HUGE = str(10**12), str(10**30)
 
-STEP = [
-    "--model", "core-step",
-    "--random", "x=normal:1.0:0.2",
-    "--fixed", "velocity=1.0,1.2",
-    "--design", "core-normal", "--design-size", "8",
-    "--mc", "200", "--mc-sampler", "core-normal", "--reference",
-    "--level", "0.3",
-    "--executor", "serial", "-q", "--no-figures",
-]  # fmt: skip
+STEP = step_cli_args(surrogate=False)
 
 BASE = {
     "model": {"name": "core-step"},

@@ -16,21 +16,12 @@ import time
 from pathlib import Path
 
 import pytest
-from _core_helpers import run_uq
+from _core_helpers import run_uq, step_cli_args
 
 HERE = Path(__file__).resolve().parent
 CLI = HERE / "_core_cli.py"
 
-STEP = [
-    "--model", "core-step",
-    "--random", "x=normal:1.0:0.2",
-    "--fixed", "velocity=1.0",
-    "--design", "core-normal", "--design-size", "8",
-    "--surrogate", "core-poly",
-    "--mc", "200", "--mc-sampler", "core-normal", "--reference",
-    "--level", "0.3", "--batch-size", "10",
-    "--executor", "serial", "-q", "--no-figures",
-]  # fmt: skip
+STEP = step_cli_args(velocities="1.0", extra=("--batch-size", "10"))
 
 
 def uq(capsys, *args) -> tuple[int, str]:

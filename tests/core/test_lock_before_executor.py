@@ -10,21 +10,13 @@ from __future__ import annotations
 import os
 
 import pytest
-from _core_helpers import run_uq
+from _core_helpers import run_uq, step_cli_args
 
 import uqcore.executors
 from uqcore.errors import UQInputError
 from uqcore.store import RunLock
 
-STEP = [
-    "--model", "core-step",
-    "--random", "x=normal:1.0:0.2",
-    "--fixed", "velocity=1.0",
-    "--design", "core-normal", "--design-size", "8",
-    "--surrogate", "core-poly",
-    "--mc", "50", "--mc-sampler", "core-normal", "--reference",
-    "--level", "0.3", "-q", "--no-figures",
-]  # fmt: skip
+STEP = step_cli_args(mc=50, velocities="1.0", executor=None)
 
 
 def uq(capsys, *args) -> tuple[int, str]:

@@ -12,19 +12,11 @@ import filecmp
 import shutil
 
 import pytest
-from _core_helpers import run_uq
+from _core_helpers import run_uq, step_cli_args
 
 import uqcore.store
 
-STEP = [
-    "--model", "core-step",
-    "--random", "x=normal:1.0:0.2",
-    "--fixed", "velocity=1.0",
-    "--design", "core-normal", "--design-size", "8",
-    "--surrogate", "core-poly",
-    "--mc", "60", "--mc-sampler", "core-normal", "--reference",
-    "--level", "0.3", "--executor", "serial", "-q", "--no-figures",
-]  # fmt: skip
+STEP = step_cli_args(mc=60, velocities="1.0")
 
 
 def uq(capsys, *args) -> tuple[int, str, str]:

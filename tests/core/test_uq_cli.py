@@ -7,20 +7,11 @@ import re
 from pathlib import Path
 
 import pytest
-from _core_helpers import run_uq
+from _core_helpers import run_uq, step_cli_args
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
-STEP = [
-    "--model", "core-step",
-    "--random", "x=normal:1.0:0.2",
-    "--fixed", "velocity=1.0,1.2",
-    "--design", "core-normal", "--design-size", "8",
-    "--surrogate", "core-poly",
-    "--mc", "200", "--mc-sampler", "core-normal", "--reference",
-    "--level", "0.3",
-    "--executor", "serial", "-q", "--no-figures",
-]  # fmt: skip
+STEP = step_cli_args()
 
 
 def uq(capsys, *args) -> tuple[int, str, str]:
