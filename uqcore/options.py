@@ -145,3 +145,29 @@ def check_steps(n_steps: float, field: str, max_steps: int, what: str = "one run
             "shorten the simulated time, enlarge the time step, or raise the max_steps option",
         )
     return int(n_steps)
+
+
+def saturation_options(tol: Any, cycles: Any, floor: Any, prefix: str) -> tuple[float, int, float]:
+    """The checked options of a march to saturation (a model that runs each sample until
+    its limit cycle has settled): ``(saturation_tol, saturation_cycles, saturation_floor)``,
+    each named ``prefix + name`` in an error."""
+    return (
+        as_float(tol, prefix + "saturation_tol", low=0.0, high=1.0, low_open=True),
+        as_int(cycles, prefix + "saturation_cycles", low=1, high=1000),
+        as_float(floor, prefix + "saturation_floor", low=0.0, low_open=True),
+    )
+
+
+def check_saturation_cap(
+    max_sim_time: float, cycles: int, frequency_hz: float, field: str, example: float
+) -> None:
+    """Refuse a cap ``max_sim_time`` shorter than ``cycles + 1`` periods at
+    ``frequency_hz``: the saturation test could never compare the cycles it needs."""
+    need = (cycles + 1) / float(frequency_hz)
+    if max_sim_time < need:
+        raise UQInputError(
+            field,
+            f"{max_sim_time:g} s is shorter than {cycles + 1} "
+            f"oscillation periods ({need:.3g} s at {frequency_hz:.3g} Hz)",
+            f"give max_sim_time >= {need:.3g} s (e.g. {example:g}) or fewer saturation_cycles",
+        )

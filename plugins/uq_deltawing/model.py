@@ -49,7 +49,9 @@ from uqcore.options import (
     as_float,
     as_int,
     as_optional,
+    check_saturation_cap,
     check_steps,
+    saturation_options,
 )
 
 Array = NDArray[np.float64]
@@ -250,14 +252,8 @@ class DeltaWingModel(Model):
         else:
             self.sim_time = as_float(sim_time, o + "sim_time")
         self.max_sim_time = as_float(max_sim_time, o + "max_sim_time", low=0.0, low_open=True)
-        self.saturation_tol = as_float(
-            saturation_tol, o + "saturation_tol", low=0.0, high=1.0, low_open=True
-        )
-        self.saturation_cycles = as_int(
-            saturation_cycles, o + "saturation_cycles", low=1, high=1000
-        )
-        self.saturation_floor = as_float(
-            saturation_floor, o + "saturation_floor", low=0.0, low_open=True
+        self.saturation_tol, self.saturation_cycles, self.saturation_floor = saturation_options(
+            saturation_tol, saturation_cycles, saturation_floor, o
         )
         self.rms_fraction = as_float(rms_fraction, o + "rms_fraction")
         self.dt_factor = as_float(
@@ -341,15 +337,13 @@ class DeltaWingModel(Model):
         """Refuse a cap too short to compare the cycles: at least ``saturation_cycles + 1``
         periods of the first natural mode at the reference plate (the limit cycle is
         faster: the first two modes coalesce)."""
-        period = 1.0 / float(self.plate.frequencies_hz[0])
-        need = (self.saturation_cycles + 1) * period
-        if self.max_sim_time < need:
-            raise UQInputError(
-                "options.max_sim_time",
-                f"{self.max_sim_time:g} s is shorter than {self.saturation_cycles + 1} "
-                f"oscillation periods ({need:.3g} s at {1 / period:.3g} Hz)",
-                f"give max_sim_time >= {need:.3g} s (e.g. 60) or fewer saturation_cycles",
-            )
+        check_saturation_cap(
+            self.max_sim_time,
+            self.saturation_cycles,
+            float(self.plate.frequencies_hz[0]),
+            "options.max_sim_time",
+            example=60,
+        )
 
     _CACHED = ("geometry", "plate", "vlm", "exact_aero", "aero", "structure", "linear")
 

@@ -36,7 +36,15 @@ from scipy.special import roots_legendre
 
 from uqcore.errors import UQInputError
 from uqcore.model import InputSpec, Model, OutputSpec
-from uqcore.options import DEFAULT_MAX_STEPS, as_choice, as_float, as_int, check_steps
+from uqcore.options import (
+    DEFAULT_MAX_STEPS,
+    as_choice,
+    as_float,
+    as_int,
+    check_saturation_cap,
+    check_steps,
+    saturation_options,
+)
 from uqcore.params import RandomParameter
 
 VARIANTS = ("supercritical", "subcritical")
@@ -317,14 +325,8 @@ class HopfOscillator(Model):
         if saturate:
             as_choice(t_end, f + "t_end", ("saturate",))
         self.max_sim_time = as_float(max_sim_time, f + "max_sim_time", low=0.0, low_open=True)
-        self.saturation_tol = as_float(
-            saturation_tol, f + "saturation_tol", low=0.0, high=1.0, low_open=True
-        )
-        self.saturation_cycles = as_int(
-            saturation_cycles, f + "saturation_cycles", low=1, high=1000
-        )
-        self.saturation_floor = as_float(
-            saturation_floor, f + "saturation_floor", low=0.0, low_open=True
+        self.saturation_tol, self.saturation_cycles, self.saturation_floor = saturation_options(
+            saturation_tol, saturation_cycles, saturation_floor, f
         )
         if variant not in VARIANTS:
             raise UQInputError(
@@ -347,13 +349,9 @@ class HopfOscillator(Model):
         if dt > span / 4:
             raise UQInputError("model.hopf.dt", f"{dt} is too large for {name} = {span}")
         check_steps(span / dt, f + name, self.max_steps, f"one run ({name} / dt)")
-        need = (self.saturation_cycles + 1) / float(frequency)
-        if saturate and self.max_sim_time < need:
-            raise UQInputError(
-                f + "max_sim_time",
-                f"{self.max_sim_time:g} s is shorter than {self.saturation_cycles + 1} "
-                f"oscillation periods ({need:.3g} s at {frequency:g} Hz)",
-                f"give max_sim_time >= {need:.3g} s (e.g. 200) or fewer saturation_cycles",
+        if saturate:
+            check_saturation_cap(
+                self.max_sim_time, self.saturation_cycles, frequency, f + "max_sim_time", 200
             )
         self.variant = variant
         self.onset_velocity = float(onset_velocity)

@@ -90,3 +90,20 @@ def test_surrogate_params_are_checked_without_data():
         assert err.value.field == field
     for name in ("gp", "pce", "quadratic", "change-surface", "two-region-quadratic"):
         uqcore.load_surrogate(name).check_params()  # the defaults are valid
+
+
+def test_saturation_options_name_the_field_with_its_prefix():
+    from uqcore.options import check_saturation_cap, saturation_options
+
+    assert saturation_options(1e-4, 5.0, 1e-4, "options.") == (1e-4, 5, 1e-4)
+    for args, field in [
+        ((0.0, 5, 1e-4), r"options\.saturation_tol"),
+        ((1e-4, 0, 1e-4), r"options\.saturation_cycles"),
+        ((1e-4, 2.5, 1e-4), r"options\.saturation_cycles"),
+        ((1e-4, 5, -1.0), r"options\.saturation_floor"),
+    ]:
+        with pytest.raises(UQInputError, match="^" + field):
+            saturation_options(*args, "options.")
+    check_saturation_cap(1.2, 5, 5.0, "model.x.max_sim_time", 200)  # 6 periods of 0.2 s
+    with pytest.raises(UQInputError, match=r"^model\.x\.max_sim_time: 1.1 s .* 6 oscillation"):
+        check_saturation_cap(1.1, 5, 5.0, "model.x.max_sim_time", 200)
