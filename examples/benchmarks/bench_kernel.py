@@ -32,6 +32,7 @@ import numba
 import numpy as np
 from bench_march import FIDELITY, SPEEDS, cpu_cost, machine, per_step, sizes
 from uq_deltawing import coupled, loop_kernel
+from uq_deltawing import cubic_kernel as ck
 from uq_deltawing import struct_kernel as sk
 from uq_deltawing.coupled import compact_cubic
 from uq_deltawing.kernel_common import TILE
@@ -60,7 +61,10 @@ def flops(sz: dict, passes: float, nsub: float, loop: str, ver: int) -> float:
         aero = 2 * (pn + r) * (p + m) + r + 2 * n
     else:
         aero = 2 * (pn + r) * p + 2 * pn * m + 2 * r * (pn + m) + r + 2 * n
-    deriv = sk.deriv_flops(n) if ver == 2 and n <= sk.MAX_MODES else deriv_v1_flops(n)
+    if ver == 1:
+        deriv = deriv_v1_flops(n)
+    else:  # generated passes, or above MAX_MODES the blocked product (cubic_kernel)
+        deriv = sk.deriv_flops(n) if n <= sk.MAX_MODES else ck.deriv_flops(n, padding=False)
     return aero + nsub * ((passes + 2) * deriv + 54 * n + 10 * n * passes)
 
 
@@ -141,6 +145,12 @@ def _rep_v1(z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W, rep
 
 
 @numba.njit(**_J)
+def _rep_blocked(z, G0, GH, GHU, KL, CL, S2, C, pi, ti, lj, Pw, Fw, f, force, W, reps):
+    for _ in range(reps):
+        ck.deriv(z, G0, GH, GHU, KL, CL, S2, C, pi, ti, lj, Pw, Fw, f, force, W)
+
+
+@numba.njit(**_J)
 def _rep_deriv(S, K, W, dims, reps):
     for _ in range(reps):
         sk.deriv(S, K, W, dims)
@@ -164,7 +174,7 @@ def _rep_finish(S, Fl, K, W, dims, reps):
         sk.finish(S, Fl, K, W, dims)
 
 
-def profile(fid: str, got: dict) -> None:
+def profile(fid: str, got: dict, mach: dict) -> None:
     """Per sample-step: the parts timed alone on one tile, times the loop's counts."""
     ms, keep = got["models"], got["keep"]
     n = ms["exact"].structure.n_modes
@@ -180,8 +190,13 @@ def profile(fid: str, got: dict) -> None:
     d1 = _timer(_rep_v1, (z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W), reps)
     d1_lin = _timer(_rep_v1, (z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri[:0], coef[:0], f, force,
                               tmp, W), reps)  # fmt: skip
-    gen = n <= sk.MAX_MODES  # v2 falls back to v1 above it
+    gen = n <= sk.MAX_MODES  # above it v2 is v1's loop with the blocked derivative
     d2 = pr = co = fi = math.nan
+    if not gen:
+        C, pi, ti, lj = ck.plan(Dq, Dv, tri, coef)
+        Pw, Fw = ck.scratch(n)
+        d2 = _timer(_rep_blocked, (z, G0, GH, GHU, KL, CL, S2, C, pi, ti, lj, Pw, Fw, f, force,
+                                   W), reps)  # fmt: skip
     if gen:
         lay = sk.layout(n)
         S = small(lay["rows"] * T)
@@ -192,11 +207,15 @@ def profile(fid: str, got: dict) -> None:
         pr = _timer(_rep_predict, (S, Fl, K, W, dims), reps)
         co = _timer(_rep_correct, (S, Fl, K, W, dims), reps)
         fi = _timer(_rep_finish, (S, Fl, K, W, dims), reps)
+    d2_fl = sk.deriv_flops(n) if gen else ck.deriv_flops(n, padding=False)
     print(
         f"\nProfile, {fid} fidelity ({n} modes, {len(tri)} monomials), one tile of {W}, "
         f"per sample (ns): v1 derivative {d1 / W * 1e9:.1f} (linear part and load "
-        f"{d1_lin / W * 1e9:.1f}, cubic {(d1 - d1_lin) / W * 1e9:.1f}); v2 derivative "
-        f"{d2 / W * 1e9:.1f}, predictor pass {pr / W * 1e9:.1f}, corrector pass "
+        f"{d1_lin / W * 1e9:.1f}, cubic {(d1 - d1_lin) / W * 1e9:.1f}; "
+        f"{deriv_v1_flops(n) / (d1 / W) / 1e9:.1f} GFLOP/s); v2 derivative {d2 / W * 1e9:.1f} "
+        f"({'generated' if gen else 'blocked product of cubic_kernel'}, {d2_fl / (d2 / W) / 1e9:.1f} "
+        f"GFLOP/s, {d2_fl / (d2 / W) / 1e9 / mach['per_core'] * 2:.2f} of the 256-bit peak), "
+        f"predictor pass {pr / W * 1e9:.1f}, corrector pass "
         f"{co / W * 1e9:.1f}, final pass {fi / W * 1e9:.1f}\n"
         "\n| path | total (ns / sample-step) | product | derivatives | corrector lanes "
         "masked | rest | substeps / step | passes / substep (open) | lanes run / open |"
@@ -227,8 +246,9 @@ def profile(fid: str, got: dict) -> None:
             if not gen:  # not counted (v1 code): the passes taken, a lower bound
                 run_ = open_ = passes
             if ver == 1 or not gen:
-                der = nsub * (2 + run_) * d1 / W
-                masked = nsub * (run_ - open_) * d1 / W
+                d = d1 if ver == 1 else d2
+                der = nsub * (2 + run_) * d / W
+                masked = nsub * (run_ - open_) * d / W
             else:
                 der = nsub * (pr + run_ * co + fi) / W
                 masked = nsub * (run_ - open_) * co / W
@@ -241,16 +261,18 @@ def profile(fid: str, got: dict) -> None:
             )
 
 
-def study(states: int, n_each: int) -> None:
+def study(states: int, n_each: int, threads: int) -> None:
     ms = {"exact": DeltaWingModel(), "rom": DeltaWingModel(aero="rom", rom_states=states)}
     n = 5 * n_each
+    os.environ["UQCORE_DELTAWING_THREADS"] = str(threads)
     print(
-        f"\nThe paper's study: {n} realizations (5 speeds x {n_each}, 2 s), one thread per "
-        "path\n\n| path | CPU (s) | CPU / 2 cores (s) | python/exact over path | load |"
-        "\n|---|---|---|---|---|"
+        f"\nThe paper's study: {n} realizations (5 speeds x {n_each}, 2 s), {threads} "
+        "thread(s) per path\n\n| path | CPU (s) | wall (s) | CPU / 2 cores (s) | "
+        "python/exact over path (CPU) | load |\n|---|---|---|---|---|---|"
     )
     base = None
-    for path in PATHS:
+    paths = PATHS if threads == 1 else PATHS[2::2]  # two threads: v2 only
+    for path in paths:
         loop, ver, aero = path
         coupled.DEFAULT_LOOP = loop
         loop_kernel.VERSION = ver
@@ -258,16 +280,70 @@ def study(states: int, n_each: int) -> None:
         batch = ms[aero].prepare_inputs(
             {"thickness": rng.normal(0.0016, 8e-5, n), "velocity": np.repeat(SPEEDS, n_each)}
         )
-        c = time.process_time()
+        ms[aero].march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
+        c, w = time.process_time(), time.perf_counter()
         ms[aero].march(batch)
-        cpu = time.process_time() - c
+        cpu, wall = time.process_time() - c, time.perf_counter() - w
         base = base or cpu
         print(
-            f"| {label(path)} | {cpu:.1f} | {cpu / 2:.1f} | {base / cpu:.2f} | "
+            f"| {label(path)} | {cpu:.1f} | {wall:.1f} | {cpu / 2:.1f} | {base / cpu:.2f} | "
             f"{os.getloadavg()[0]:.1f} |",
             flush=True,
         )
     loop_kernel.VERSION = 2
+    coupled.DEFAULT_LOOP = "compiled"
+    os.environ.pop("UQCORE_DELTAWING_THREADS")
+
+
+#: (label, subiteration_tol, max_subiterations) of the pass study: the default, tighter
+#: and looser tolerances, and a fixed number of passes (a tolerance no pass meets).
+TOLERANCES = (("1e-10", 1e-10, 50), ("1e-8", 1e-8, 10), ("1e-6 (default)", 1e-6, 10),
+              ("1e-5", 1e-5, 10), ("1e-4", 1e-4, 10), ("2 passes", 1e-30, 2),
+              ("1 pass", 1e-30, 1))  # fmt: skip
+
+
+def tolerances(fid: str, states: int, n_each: int) -> None:
+    """rms_tip's change and the cost against the corrector passes, over the studies'
+    speeds (version 2, ``aero = "rom"``, 2 s), against the tightest tolerance."""
+    rng = np.random.default_rng(5)
+    inp = {"thickness": rng.normal(0.0016, 8e-5, 5 * n_each),
+           "velocity": np.repeat(SPEEDS, n_each)}  # fmt: skip
+    loop_kernel.VERSION = 2
+    coupled.DEFAULT_LOOP = "compiled"
+    got = {}
+    for name, tol, cap in TOLERANCES:
+        m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states,
+                           subiteration_tol=tol, max_subiterations=cap)  # fmt: skip
+        batch = m.prepare_inputs(inp)
+        m.march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
+        c = time.process_time()
+        r = m.march(batch)
+        cpu = time.process_time() - c
+        struct_steps = float((r.n_steps * r.substeps).sum())
+        got[name] = (r, cpu, r.corrector_passes.sum() / struct_steps)
+    ref = got[TOLERANCES[0][0]][0].rms_tip
+    dft = got["1e-6 (default)"][0].rms_tip
+    print(
+        f"\nCorrector passes, {fid} fidelity, rom, {n_each} realizations per speed x 2 s "
+        f"(load {os.getloadavg()[0]:.1f}): largest relative change of rms_tip against "
+        f"tolerance {TOLERANCES[0][0]} (against the default)\n\n| tolerance | passes / "
+        "substep | CPU (ms / realization) | "
+        + " | ".join(f"{u:.0f} m/s" for u in SPEEDS)
+        + " |\n|"
+        + "---|" * (3 + len(SPEEDS))
+    )
+    for name, _, _ in TOLERANCES:
+        r, cpu, ps = got[name]
+        cells = []
+        for u in SPEEDS:
+            k = inp["velocity"] == u
+            d1 = np.max(np.abs(r.rms_tip[k] - ref[k]) / np.abs(ref[k]))
+            d2 = np.max(np.abs(r.rms_tip[k] - dft[k]) / np.abs(dft[k]))
+            cells.append(f"{d1:.1e} ({d2:.1e})")
+        print(f"| {name} | {ps:.2f} | {cpu / len(ref) * 1e3:.2f} | " + " | ".join(cells) + " |",
+              flush=True)  # fmt: skip
+    print("\nmean rms_tip per speed (tightest):",
+          ", ".join(f"{np.mean(ref[inp['velocity'] == u]):.3g}" for u in SPEEDS))  # fmt: skip
 
 
 def main() -> None:
@@ -276,6 +352,10 @@ def main() -> None:
     ap.add_argument("--states", type=int, default=24, help="rom_states (default 24)")
     ap.add_argument("--study", action="store_true", help="also the 25 000-realization study")
     ap.add_argument("--batches", type=int, nargs="*", help="batch sizes (default per fidelity)")
+    ap.add_argument("--threads", type=int, default=1, help="threads of the study (default 1)")
+    ap.add_argument("--tolerances", type=int, metavar="N", default=0,
+                    help="also the pass study: N realizations per speed (rom)")  # fmt: skip
+    ap.add_argument("--no-table", action="store_true", help="skip the tables and profiles")
     args = ap.parse_args()
     mach = machine()
     print(f"{mach['name']}, {mach['isa']}, {mach['per_core']:.1f} GFLOP/s per core assumed")
@@ -283,10 +363,13 @@ def main() -> None:
     fids = ["paper", "high"] if args.fidelity == "both" else [args.fidelity]
     for fid in fids:
         default = [64, 500, 5000] if fid == "paper" else [64, 500]
-        got = table(fid, args.states, args.batches or default, mach)
-        profile(fid, got)
+        if not args.no_table:
+            got = table(fid, args.states, args.batches or default, mach)
+            profile(fid, got, mach)
+        if args.tolerances:
+            tolerances(fid, args.states, args.tolerances)
     if args.study:
-        study(args.states, 5000)
+        study(args.states, 5000, args.threads)
     print(f"\nload average at end: {os.getloadavg()}")
 
 

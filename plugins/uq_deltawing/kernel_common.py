@@ -10,7 +10,11 @@ reference); the march driver that calls them is :mod:`uq_deltawing.coupled`.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+import hashlib
+from collections.abc import Iterable
+from pathlib import Path
+from types import ModuleType
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -25,6 +29,35 @@ FASTMATH = {"contract", "reassoc", "arcp", "nsz"}
 #: kernel's loops over samples run over whole tiles, so that the code a sample's
 #: arithmetic goes through does not depend on the batch. A tile's work arrays stay in L1.
 TILE = 64
+
+
+def source_digest(modules: Iterable[ModuleType]) -> str:
+    """SHA-256 (hex, 16 digits) of the source files of ``modules``, in the order given."""
+    h = hashlib.sha256()
+    for mod in modules:
+        h.update(Path(str(mod.__file__)).read_bytes())
+    return h.hexdigest()[:16]
+
+
+def guard_cache(dispatchers: Iterable[Any], modules: Iterable[ModuleType]) -> str:
+    """Make the on-disk numba cache of ``dispatchers`` depend on the sources of ``modules``.
+
+    Numba keys a cached function on its own file only (its time stamp and size), but a
+    call to another compiled function (or an ``overload``, or a generated body) is compiled
+    into the caller: an edit to the callee's module alone would leave the caller's cached
+    code stale. The digest of the modules' sources is folded into the stamp numba keeps in
+    each dispatcher's cache index, so a cache written from other sources is not loaded
+    (numba then compiles and overwrites it). Returns the digest; dispatchers compiled
+    without a cache are left as they are.
+    """
+    digest = source_digest(modules)
+    for disp in dispatchers:
+        index = getattr(getattr(disp, "_cache", None), "_cache_file", None)
+        if index is not None and hasattr(index, "_source_stamp"):
+            stamp = index._source_stamp
+            base = stamp[0] if isinstance(stamp, tuple) and stamp[-1:] == ("guard",) else stamp
+            index._source_stamp = (base, digest, "guard")
+    return digest
 
 
 class Coupling(NamedTuple):

@@ -33,17 +33,23 @@ monomials at run time, one pass over the tile per term (:func:`march_chunk`,
 :func:`_march`); 2, the default, the substep as a few passes whose bodies are generated
 for the mode count (:mod:`uq_deltawing.struct_kernel`), the tile state in one flat array,
 and a one-block history's product as one padded run (:func:`product1`)
-(:func:`march_chunk2`, :func:`_march2`; version 1 above
-:data:`uq_deltawing.struct_kernel.MAX_MODES` modes). Note that numba's cache of
-:func:`_march2` does not see edits to :mod:`uq_deltawing.struct_kernel` (it is keyed on
-this file): clear ``__pycache__`` after changing the generator.
+(:func:`march_chunk2`, :func:`_march2`); above
+:data:`uq_deltawing.struct_kernel.MAX_MODES` modes version 2 runs the loop of version 1
+with the derivative of :mod:`uq_deltawing.cubic_kernel` (one small dense product per
+evaluation, whose code does not grow with the mode count). Numba keys the on-disk cache of a function on its own
+file only, while the loops compile those modules into themselves: :data:`CACHE_DEPS`
+folds all their sources into the cache's stamp, so an edit to any one recompiles.
 """
 
 from __future__ import annotations
 
+import sys
+
 import numba
 import numpy as np
 
+from uq_deltawing import cubic_kernel as ck
+from uq_deltawing import hamming, kernel_common
 from uq_deltawing import struct_kernel as sk
 from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
 from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_tile
@@ -253,6 +259,19 @@ def _deriv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W):
 
 
 @numba.njit(fastmath=LOOP_FASTMATH, inline="always", error_model="numpy")
+def _dv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W, bk):
+    """The derivative of :func:`_march`: :func:`uq_deltawing.cubic_kernel.deriv` where
+    ``bk`` (:func:`blocked_work`) holds its plan (more modes than
+    :data:`uq_deltawing.struct_kernel.MAX_MODES`, version 2), :func:`_deriv` where it is
+    empty (version 1)."""
+    C, pi, ti, lj, Pw, Fw = bk
+    if lj > 0:
+        ck.deriv(z, f0, gh, ghU, kl, cl, s2, C, pi, ti, lj, Pw, Fw, f, force, W)
+    else:
+        _deriv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W)
+
+
+@numba.njit(fastmath=LOOP_FASTMATH, inline="always", error_model="numpy")
 def _shift(dst, src, act, W):
     """``dst = src`` for the active samples 0..W-1."""
     for i in range(dst.shape[0]):
@@ -260,8 +279,7 @@ def _shift(dst, src, act, W):
             dst[i, b] = src[i, b] if act[b] else dst[i, b]
 
 
-@numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
-def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
+def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False):  # noqa: ANN001
     """March every sample of a chunk to its last step; returns the most subiterations used.
 
     ``MT`` (pn + r, n_blk pn + m): the step's whole aerodynamic product (see
@@ -270,10 +288,32 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win):
     block; ``z_init``, ``f_init`` (2n, b): initial state and its derivative,
     samples in the chunk's order (most steps first), ``b`` a whole number of tiles;
     ``smp``, ``cpl``, ``win``: see :mod:`uq_deltawing.kernel_common` (``win`` receives
-    the results).
+    the results). ``blocked``: the derivative of :mod:`uq_deltawing.cubic_kernel`
+    (version 2 above :data:`~uq_deltawing.struct_kernel.MAX_MODES` modes) instead of
+    :func:`_deriv` (version 1).
     """
+    bk = blocked_work(cpl, smp.kl.shape[0]) if blocked else _NO_BLOCK
+    return _march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, bk)
+
+
+#: The empty plan: :func:`_march` runs :func:`_deriv`.
+_NO_BLOCK = (np.zeros(0), np.zeros(0, np.int64), np.zeros(0, np.int64), 0, np.zeros(0),
+             np.zeros(0))  # fmt: skip
+
+
+def blocked_work(cpl, n: int) -> tuple:  # noqa: ANN001
+    """The plan and scratch arrays of :func:`uq_deltawing.cubic_kernel.deriv` for a chunk
+    (``(C, pi, ti, lj, P, F)``, one tile wide)."""
+    Dm = cpl.D
+    C, pi, ti, lj = ck.plan(Dm[:, 1 : 1 + n], Dm[:, 1 + n :], cpl.tri, cpl.coef)
+    return (C, pi, ti, lj, *ck.scratch(n))
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
+def _march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, bk):
+    """:func:`march_chunk`'s compiled part: the work arrays, then :func:`_march`."""
     work2, work1, workb, worki = _work(MT, pn, n_blk, smp, cpl)
-    return _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, worki)
+    return _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, worki, bk)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
@@ -370,7 +410,7 @@ def _work(MT, pn, n_blk, smp, cpl):
 
 
 @numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
-def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, worki):
+def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, worki, bk):
     """The loop of :func:`march_chunk` on its work arrays, compiled without reference
     counting (it allocates nothing): an array argument of an inlined function, or a field
     of ``smp``, ``cpl`` or ``win`` taken inside a loop, would otherwise cost an atomic
@@ -501,15 +541,15 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                     for i in range(n2):
                         for b in range(W):
                             zs[i, b] = Z0[i, b] + 0.5 * HS[b] * F0[i, b]
-                    _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k1, force, tmp, W)
+                    _dv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k1, force, tmp, W, bk)
                     for i in range(n2):
                         for b in range(W):
                             zs[i, b] = Z0[i, b] + 0.5 * HS[b] * k1[i, b]
-                    _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k2, force, tmp, W)
+                    _dv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k2, force, tmp, W, bk)
                     for i in range(n2):
                         for b in range(W):
                             zs[i, b] = Z0[i, b] + HS[b] * k2[i, b]
-                    _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k3, force, tmp, W)
+                    _dv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, k3, force, tmp, W, bk)
                     for i in range(n2):
                         for b in range(W):
                             v = Z0[i, b] + (HS[b] / 6.0) * (
@@ -533,7 +573,7 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                                 - Z2[i, b]
                                 + 3.0 * HS[b] * (2.0 * F0[i, b] - F1[i, b])
                             )
-                    _deriv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force_old, tmp, W)
+                    _dv(zs, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force_old, tmp, W, bk)
                     for i in range(n2):
                         for b in range(W):
                             zc[i, b] = base[i, b] + CORRECTOR * HS[b] * f[i, b]
@@ -547,7 +587,7 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                         it += 1
                         for b in range(W):
                             NP[b] += 0 if done[b] else 1
-                        _deriv(zc, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W)
+                        _dv(zc, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W, bk)
                         for b in range(W):
                             ch[b] = 0.0
                             sz[b] = FS[b]
@@ -575,7 +615,7 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                             PP[i, b] = pz[i, b] if hb else PP[i, b]
                             CP[i, b] = zc[i, b] if hb else CP[i, b]
                 # shift the history of the active samples; the new state and derivative
-                _deriv(zn, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W)
+                _dv(zn, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W, bk)
                 _shift(Z3, Z2, act, W)
                 _shift(Z2, Z1, act, W)
                 _shift(Z1, Z0, act, W)
@@ -622,7 +662,7 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats):  # noqa: 
     int64 accumulates the lane counts of the profile (:data:`STATS`)."""
     n = smp.kl.shape[0]
     if n > sk.MAX_MODES:  # the generated code would take minutes to compile
-        return march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win)
+        return march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=True)
     T = TILE
     lay = sk.layout(n)
     S = np.zeros(lay["rows"] * T)
@@ -814,3 +854,17 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
         for l in range(nl):
             win.passes[lo + l] += int(NP[l])
     return used
+
+
+#: The modules whose code is compiled into this module's cached functions (the loops
+#: inline :mod:`uq_deltawing.struct_kernel`'s generated passes, call
+#: :mod:`uq_deltawing.cubic_kernel`, inline :func:`~uq_deltawing.kernel_common.end_of_tile`
+#: and take :mod:`uq_deltawing.hamming`'s constants): their sources are folded into the
+#: cache's stamp (:func:`~uq_deltawing.kernel_common.guard_cache`), so an edit to any of
+#: them alone recompiles the loops instead of loading stale code.
+CACHE_DEPS = (sys.modules[__name__], sk, ck, kernel_common, hamming)
+
+#: The digest of :data:`CACHE_DEPS` in the cache stamps.
+CACHE_DIGEST = kernel_common.guard_cache(
+    [product, product1, _deriv, _work, _march_chunk, _march, _march2], CACHE_DEPS
+)
