@@ -290,9 +290,15 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False):  #
     ``smp``, ``cpl``, ``win``: see :mod:`uq_deltawing.kernel_common` (``win`` receives
     the results). ``blocked``: the derivative of :mod:`uq_deltawing.cubic_kernel`
     (version 2 above :data:`~uq_deltawing.struct_kernel.MAX_MODES` modes) instead of
-    :func:`_deriv` (version 1).
+    :func:`_deriv` (version 1), and a one-block history's product as one padded run
+    (:func:`product1`, as :func:`march_chunk2`).
     """
-    bk = blocked_work(cpl, smp.kl.shape[0]) if blocked else _NO_BLOCK
+    bk = _NO_BLOCK
+    if blocked:
+        bk = blocked_work(cpl, smp.kl.shape[0])
+        if n_blk == 1:  # one contiguous run, padded, as in march_chunk2: see product1
+            J = MT.shape[1]
+            MT = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, -(-J // PAD) * PAD - J))))
     return _march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, bk)
 
 
@@ -517,7 +523,10 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                 for i in range(n):
                     H[l, 2 * p + 1 + i] = HH[l] * Z0[i, l]
                     H[l, 2 * p + 1 + n + i] = HU[l] * Z0[n + i, l]
-            product(MT, H, (pos + 1) * pn, p, W, P)
+            if n_blk == 1 and bk[3] > 0:  # blocked: MT padded (march_chunk), one run
+                product1(MT, H, pn, W, P)
+            else:
+                product(MT, H, (pos + 1) * pn, p, W, P)
             for o in range(r):
                 for l in range(W):
                     G0[o, l] = GG[l] * P[pn + o, l]

@@ -58,9 +58,14 @@ def five_modes():
     return DeltaWingModel(n_out_of_plane=5, sim_time=0.1, rms_fraction=0.5)
 
 
-def test_blocked_path_agrees_with_version_1(five_modes, monkeypatch):
+@pytest.mark.parametrize("aero", ["exact", "rom"])
+def test_blocked_path_agrees_with_version_1(five_modes, aero, monkeypatch):
     """Version 2 above MAX_MODES against version 1 (run-time loops): the same scheme,
-    so the same results to round-off, and the same corrector passes."""
+    so the same results to round-off, and the same corrector passes; with the reduced
+    aerodynamics the product is one padded run (product1)."""
+    if aero == "rom":
+        five_modes = DeltaWingModel(n_out_of_plane=5, sim_time=0.1, rms_fraction=0.5,
+                                    aero="rom", rom_states=16)  # fmt: skip
     rng = np.random.default_rng(11)
     inputs = five_modes.prepare_inputs(
         {"thickness": rng.normal(0.0016, 8e-5, 9), "velocity": rng.uniform(20.0, 32.0, 9)}
