@@ -232,7 +232,7 @@ def profile(fid: str, got: dict, mach: dict) -> None:
         P = np.empty((MT.shape[0], T))
         prod1 = _timer(_rep_product, (MT, H, 0, p, W, P), max(1, reps // 10)) / W
         prod2 = prod1
-        if n_blk == 1 and gen:  # v2: one padded run (loop_kernel.product1)
+        if n_blk == 1:  # v2 (generated or blocked): one padded run (loop_kernel.product1)
             Jp = -(-MT.shape[1] // loop_kernel.PAD) * loop_kernel.PAD
             MTp = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, Jp - MT.shape[1]))))
             Hp = small(T, pn + Jp)
@@ -240,11 +240,9 @@ def profile(fid: str, got: dict, mach: dict) -> None:
         for ver in (1, 2):
             prod = prod1 if ver == 1 else prod2
             per, _, passes, nsub, steps = keep["compiled", ver, aero]
-            st = keep["compiled", 2, aero][1]  # lane counts (v2 counts them; v1 the same)
+            st = keep["compiled", 2, aero][1]  # lane counts (v1 the same)
             run_ = st[0] / max(st[2], 1)  # corrector lanes run per Hamming substep
             open_ = st[1] / max(st[2], 1)
-            if not gen:  # not counted (v1 code): the passes taken, a lower bound
-                run_ = open_ = passes
             if ver == 1 or not gen:
                 d = d1 if ver == 1 else d2
                 der = nsub * (2 + run_) * d / W
@@ -265,13 +263,13 @@ def study(states: int, n_each: int, threads: int) -> None:
     ms = {"exact": DeltaWingModel(), "rom": DeltaWingModel(aero="rom", rom_states=states)}
     n = 5 * n_each
     os.environ["UQCORE_DELTAWING_THREADS"] = str(threads)
+    paths = PATHS if threads == 1 else PATHS[2::2]  # several threads: v2 only
     print(
         f"\nThe paper's study: {n} realizations (5 speeds x {n_each}, 2 s), {threads} "
         "thread(s) per path\n\n| path | CPU (s) | wall (s) | CPU / 2 cores (s) | "
-        "python/exact over path (CPU) | load |\n|---|---|---|---|---|---|"
+        f"{label(paths[0])} over path (CPU) | load |\n|---|---|---|---|---|---|"
     )
     base = None
-    paths = PATHS if threads == 1 else PATHS[2::2]  # two threads: v2 only
     for path in paths:
         loop, ver, aero = path
         coupled.DEFAULT_LOOP = loop
@@ -344,6 +342,18 @@ def tolerances(fid: str, states: int, n_each: int) -> None:
               flush=True)  # fmt: skip
     print("\nmean rms_tip per speed (tightest):",
           ", ".join(f"{np.mean(ref[inp['velocity'] == u]):.3g}" for u in SPEEDS))  # fmt: skip
+    print("\nAt 27 m/s, batch 64 and 500 (the table above), three variants in turn, twice:")
+    for b in (64, 500):
+        best = {}
+        for _ in range(2):
+            for name, tol, cap in (TOLERANCES[2], TOLERANCES[4], TOLERANCES[6]):
+                m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states,
+                                   subiteration_tol=tol, max_subiterations=cap)  # fmt: skip
+                cpu_cost(m, "compiled", 2, 1)
+                c, _ = cpu_cost(m, "compiled", b, 2 if b <= 64 else 1, seed=b)
+                best[name] = min(best.get(name, math.inf), c / b * 1e3)
+        print(f"- batch {b}: " + ", ".join(f"{k} {v:.2f} ms" for k, v in best.items())
+              + f" per realization (load {os.getloadavg()[0]:.1f})", flush=True)  # fmt: skip
 
 
 def main() -> None:

@@ -224,10 +224,11 @@ def _compiled_loop(sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win:
     u_y[:, 0] += sa.D[:, 0]
     MT = np.ascontiguousarray(np.block([[M_new, sa.Bn], [M_y + sa.Cy @ M_new, u_y]]))
     zh, fh = state[0], state[1]
-    if loop_kernel.VERSION == 1:
-        return int(loop_kernel.march_chunk(MT, pn, n_blk, zh[0], fh[0], smp, cpl, win))
     stats = np.zeros(4, dtype=np.int64)
-    used = loop_kernel.march_chunk2(MT, pn, n_blk, zh[0], fh[0], smp, cpl, win, stats)
+    if loop_kernel.VERSION == 1:
+        used = loop_kernel.march_chunk(MT, pn, n_blk, zh[0], fh[0], smp, cpl, win, False, stats)
+    else:
+        used = loop_kernel.march_chunk2(MT, pn, n_blk, zh[0], fh[0], smp, cpl, win, stats)
     loop_kernel.STATS += stats
     return int(used)
 

@@ -264,7 +264,7 @@ def _dv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W, bk):
     ``bk`` (:func:`blocked_work`) holds its plan (more modes than
     :data:`uq_deltawing.struct_kernel.MAX_MODES`, version 2), :func:`_deriv` where it is
     empty (version 1)."""
-    C, pi, ti, lj, Pw, Fw = bk
+    C, pi, ti, lj, Pw, Fw, _ = bk
     if lj > 0:
         ck.deriv(z, f0, gh, ghU, kl, cl, s2, C, pi, ti, lj, Pw, Fw, f, force, W)
     else:
@@ -279,7 +279,7 @@ def _shift(dst, src, act, W):
             dst[i, b] = src[i, b] if act[b] else dst[i, b]
 
 
-def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False):  # noqa: ANN001
+def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False, stats=None):  # noqa: ANN001, E501
     """March every sample of a chunk to its last step; returns the most subiterations used.
 
     ``MT`` (pn + r, n_blk pn + m): the step's whole aerodynamic product (see
@@ -291,11 +291,14 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False):  #
     the results). ``blocked``: the derivative of :mod:`uq_deltawing.cubic_kernel`
     (version 2 above :data:`~uq_deltawing.struct_kernel.MAX_MODES` modes) instead of
     :func:`_deriv` (version 1), and a one-block history's product as one padded run
-    (:func:`product1`, as :func:`march_chunk2`).
+    (:func:`product1`, as :func:`march_chunk2`). ``stats`` (4,) int64, if given,
+    accumulates the lane counts of :data:`STATS`.
     """
-    bk = _NO_BLOCK
+    if stats is None:
+        stats = np.zeros(4, dtype=np.int64)
+    bk = (*_NO_BLOCK, stats)
     if blocked:
-        bk = blocked_work(cpl, smp.kl.shape[0])
+        bk = (*blocked_work(cpl, smp.kl.shape[0]), stats)
         if n_blk == 1:  # one contiguous run, padded, as in march_chunk2: see product1
             J = MT.shape[1]
             MT = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, -(-J // PAD) * PAD - J))))
@@ -467,6 +470,7 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
     ch, sz, HS, HH, HU, GG, GH, GHU, S2, FS = work1
     act, ham, first, done, diverged = workb
     NS, NP = worki
+    stats = bk[6]
     used = 0
     for lo in range(0, b_all, T):
         nl = 0  # live samples of the tile: a prefix (most steps first)
@@ -547,6 +551,7 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                 if n_rk + n_ham == 0:
                     continue
                 if n_rk > 0:  # RK4 starter (each sample's first three structural steps)
+                    stats[3] += n_rk
                     for i in range(n2):
                         for b in range(W):
                             zs[i, b] = Z0[i, b] + 0.5 * HS[b] * F0[i, b]
@@ -591,9 +596,12 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                         done[b] = not ham[b]
                         if ham[b]:
                             n_open += 1
+                    stats[2] += n_open
                     it = 0
                     while it < max_sub and n_open > 0:
                         it += 1
+                        stats[0] += W
+                        stats[1] += n_open
                         for b in range(W):
                             NP[b] += 0 if done[b] else 1
                         _dv(zc, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W, bk)
@@ -671,7 +679,7 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats):  # noqa: 
     int64 accumulates the lane counts of the profile (:data:`STATS`)."""
     n = smp.kl.shape[0]
     if n > sk.MAX_MODES:  # the generated code would take minutes to compile
-        return march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=True)
+        return march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, True, stats)
     T = TILE
     lay = sk.layout(n)
     S = np.zeros(lay["rows"] * T)
