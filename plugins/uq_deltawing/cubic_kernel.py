@@ -26,9 +26,9 @@ vectorize the loop).
 
 Flops of one derivative per sample (:func:`deriv_flops`): ``n (n + 1) / 2`` pair
 products, ``2n + 1`` per column (a multiply to form it, a multiply-add per output row)
-and ``6n`` for the force and the acceleration: 5 165 for 10 modes (220 monomials, 20 linear
-columns), against 5 080 of :func:`uq_deltawing.loop_kernel._deriv` (which does the
-linear sums with separate multiplies and the cubic with ``s^2`` per monomial).
+and ``6n`` for the force and the acceleration: 5 155 for 10 modes (220 monomials, 20
+linear columns), against 5 080 of :func:`uq_deltawing.loop_kernel._deriv` (which does
+the linear sums with separate multiplies and the cubic with ``s^2`` per monomial).
 """
 
 from __future__ import annotations
