@@ -46,8 +46,9 @@ from uq_deltawing.kernel_common import TILE
 #: Most modes the passes are generated for. The code grows as ``n^4`` (the cubic's
 #: ``n_mono x n`` terms, written out in each of the four passes) and so does its compile
 #: time: 3 s for one derivative of 3 modes, 20 s for 6 (and no longer vectorized well:
-#: 6.4 GFLOP/s against 16 for 3 modes), minutes for 10; above it the loop keeps the
-#: run-time loops of :func:`uq_deltawing.loop_kernel.march_chunk`.
+#: 6.4 GFLOP/s against 16 for 3 modes), minutes for 10; above it version 2 runs the
+#: run-time loops of :func:`uq_deltawing.loop_kernel.march_chunk` with the derivative of
+#: :mod:`uq_deltawing.cubic_kernel` (one blocked product, a fixed code size).
 MAX_MODES = 4
 
 #: Row blocks of the tile state ``S`` (rows of TILE samples): 2n rows each, then n rows

@@ -13,8 +13,8 @@ import textwrap
 
 import numpy as np
 import pytest
+from uq_deltawing import coupled, hamming, kernel_common, loop_kernel
 from uq_deltawing import cubic_kernel as ck
-from uq_deltawing import hamming, kernel_common, loop_kernel
 from uq_deltawing import struct_kernel as sk
 from uq_deltawing.kernel_common import TILE
 from uq_deltawing.model import DeltaWingModel
@@ -82,8 +82,9 @@ def test_blocked_path_agrees_with_version_1(five_modes, aero, monkeypatch):
     assert np.abs(b.corrector_passes - a.corrector_passes).sum() <= 2
 
 
-def test_blocked_path_does_not_depend_on_the_batch(five_modes):
-    """A sample alone, in a batch of 7 and in one of 70 (two tiles): the same bits."""
+def test_blocked_path_does_not_depend_on_the_batch(five_modes, monkeypatch):
+    """A sample alone, in a batch of 7, in one of 70 (two tiles) and in chunks of 9 on
+    two threads (each chunk its own scratch arrays): the same bits."""
     rng = np.random.default_rng(12)
     n = 70
     inputs = five_modes.prepare_inputs(
@@ -96,6 +97,12 @@ def test_blocked_path_does_not_depend_on_the_batch(five_modes):
             hi = lo + len(part.rms_tip)
             assert np.array_equal(part.final_state, whole.final_state[lo:hi]), (size, lo)
             assert np.array_equal(part.rms_tip, whole.rms_tip[lo:hi], equal_nan=True)
+    monkeypatch.setenv("UQCORE_DELTAWING_THREADS", "2")
+    march = coupled.march
+    monkeypatch.setattr(coupled, "march", lambda *a, **kw: march(*a, **{**kw, "chunk_size": 9}))
+    threaded = five_modes.march(inputs)
+    assert np.array_equal(threaded.final_state, whole.final_state)
+    assert np.array_equal(threaded.rms_tip, whole.rms_tip, equal_nan=True)
 
 
 def test_loop_cache_stamp_covers_every_compiled_module():
