@@ -4,6 +4,8 @@ Run from the repository root::
 
     python examples/benchmarks/bench_kernel.py                    # paper and high fidelity
     python examples/benchmarks/bench_kernel.py --fidelity paper --study
+    python examples/benchmarks/bench_kernel.py --fidelity paper --no-table --study --threads 2
+    python examples/benchmarks/bench_kernel.py --fidelity high --no-table --tolerances 8
 
 In one process, the compiled loop with its first structural kernel
 (``loop_kernel.VERSION = 1``: loops over modes and monomials at run time, one pass over
@@ -18,7 +20,13 @@ the default): the product, one derivative evaluation of each kernel and the pass
 version 2, timed alone on one tile of 64 samples with the model's matrices, times the
 counts the loop reports (corrector lanes run and open, ``loop_kernel.STATS``); the rest
 (input, end of step, commit, flags) is the loop's total minus these. ``--study``: the
-paper's Monte Carlo, 5 speeds x 5000 x 2 s, one thread per path (halve for 2 cores).
+paper's Monte Carlo, 5 speeds x 5000 x 2 s, one thread per path (halve for 2 cores;
+``--threads 2``: the version-2 paths on two threads, with their wall time).
+``--tolerances N``: the corrector passes against ``rms_tip``'s change, N realizations per
+speed over the studies' speeds, for tolerances from 1e-10 to 1e-4 and one or two fixed
+passes, then three of them side by side at 27 m/s. Above ``struct_kernel.MAX_MODES``
+modes version 2 is version 1's loop with the blocked derivative of
+:mod:`uq_deltawing.cubic_kernel`, which the profile times in its place.
 """
 
 from __future__ import annotations
