@@ -4,6 +4,8 @@ Run from the repository root::
 
     python examples/benchmarks/bench_kernel.py                    # paper and high fidelity
     python examples/benchmarks/bench_kernel.py --fidelity paper --study
+    python examples/benchmarks/bench_kernel.py --fidelity paper --no-table --study --threads 2
+    python examples/benchmarks/bench_kernel.py --fidelity high --no-table --tolerances 8
 
 In one process, the compiled loop with its first structural kernel
 (``loop_kernel.VERSION = 1``: loops over modes and monomials at run time, one pass over
@@ -18,7 +20,13 @@ the default): the product, one derivative evaluation of each kernel and the pass
 version 2, timed alone on one tile of 64 samples with the model's matrices, times the
 counts the loop reports (corrector lanes run and open, ``loop_kernel.STATS``); the rest
 (input, end of step, commit, flags) is the loop's total minus these. ``--study``: the
-paper's Monte Carlo, 5 speeds x 5000 x 2 s, one thread per path (halve for 2 cores).
+paper's Monte Carlo, 5 speeds x 5000 x 2 s, one thread per path (halve for 2 cores;
+``--threads 2``: the version-2 paths on two threads, with their wall time).
+``--tolerances N``: the corrector passes against ``rms_tip``'s change, N realizations per
+speed over the studies' speeds, for tolerances from 1e-10 to 1e-4 and one or two fixed
+passes, then three of them side by side at 27 m/s. Above ``struct_kernel.MAX_MODES``
+modes version 2 is version 1's loop with the blocked derivative of
+:mod:`uq_deltawing.cubic_kernel`, which the profile times in its place.
 """
 
 from __future__ import annotations
@@ -32,6 +40,7 @@ import numba
 import numpy as np
 from bench_march import FIDELITY, SPEEDS, cpu_cost, machine, per_step, sizes
 from uq_deltawing import coupled, loop_kernel
+from uq_deltawing import cubic_kernel as ck
 from uq_deltawing import struct_kernel as sk
 from uq_deltawing.coupled import compact_cubic
 from uq_deltawing.kernel_common import TILE
@@ -60,7 +69,10 @@ def flops(sz: dict, passes: float, nsub: float, loop: str, ver: int) -> float:
         aero = 2 * (pn + r) * (p + m) + r + 2 * n
     else:
         aero = 2 * (pn + r) * p + 2 * pn * m + 2 * r * (pn + m) + r + 2 * n
-    deriv = sk.deriv_flops(n) if ver == 2 and n <= sk.MAX_MODES else deriv_v1_flops(n)
+    if ver == 1:
+        deriv = deriv_v1_flops(n)
+    else:  # generated passes, or above MAX_MODES the blocked product (cubic_kernel)
+        deriv = sk.deriv_flops(n) if n <= sk.MAX_MODES else ck.deriv_flops(n, padding=False)
     return aero + nsub * ((passes + 2) * deriv + 54 * n + 10 * n * passes)
 
 
@@ -141,6 +153,12 @@ def _rep_v1(z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W, rep
 
 
 @numba.njit(**_J)
+def _rep_blocked(z, G0, GH, GHU, KL, CL, S2, C, pi, ti, lj, Pw, Fw, f, force, W, reps):
+    for _ in range(reps):
+        ck.deriv(z, G0, GH, GHU, KL, CL, S2, C, pi, ti, lj, Pw, Fw, f, force, W)
+
+
+@numba.njit(**_J)
 def _rep_deriv(S, K, W, dims, reps):
     for _ in range(reps):
         sk.deriv(S, K, W, dims)
@@ -164,7 +182,7 @@ def _rep_finish(S, Fl, K, W, dims, reps):
         sk.finish(S, Fl, K, W, dims)
 
 
-def profile(fid: str, got: dict) -> None:
+def profile(fid: str, got: dict, mach: dict) -> None:
     """Per sample-step: the parts timed alone on one tile, times the loop's counts."""
     ms, keep = got["models"], got["keep"]
     n = ms["exact"].structure.n_modes
@@ -180,8 +198,13 @@ def profile(fid: str, got: dict) -> None:
     d1 = _timer(_rep_v1, (z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W), reps)
     d1_lin = _timer(_rep_v1, (z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri[:0], coef[:0], f, force,
                               tmp, W), reps)  # fmt: skip
-    gen = n <= sk.MAX_MODES  # v2 falls back to v1 above it
+    gen = n <= sk.MAX_MODES  # above it v2 is v1's loop with the blocked derivative
     d2 = pr = co = fi = math.nan
+    if not gen:
+        C, pi, ti, lj = ck.plan(Dq, Dv, tri, coef)
+        Pw, Fw = ck.scratch(n)
+        d2 = _timer(_rep_blocked, (z, G0, GH, GHU, KL, CL, S2, C, pi, ti, lj, Pw, Fw, f, force,
+                                   W), reps)  # fmt: skip
     if gen:
         lay = sk.layout(n)
         S = small(lay["rows"] * T)
@@ -192,11 +215,15 @@ def profile(fid: str, got: dict) -> None:
         pr = _timer(_rep_predict, (S, Fl, K, W, dims), reps)
         co = _timer(_rep_correct, (S, Fl, K, W, dims), reps)
         fi = _timer(_rep_finish, (S, Fl, K, W, dims), reps)
+    d2_fl = sk.deriv_flops(n) if gen else ck.deriv_flops(n, padding=False)
     print(
         f"\nProfile, {fid} fidelity ({n} modes, {len(tri)} monomials), one tile of {W}, "
         f"per sample (ns): v1 derivative {d1 / W * 1e9:.1f} (linear part and load "
-        f"{d1_lin / W * 1e9:.1f}, cubic {(d1 - d1_lin) / W * 1e9:.1f}); v2 derivative "
-        f"{d2 / W * 1e9:.1f}, predictor pass {pr / W * 1e9:.1f}, corrector pass "
+        f"{d1_lin / W * 1e9:.1f}, cubic {(d1 - d1_lin) / W * 1e9:.1f}; "
+        f"{deriv_v1_flops(n) / (d1 / W) / 1e9:.1f} GFLOP/s); v2 derivative {d2 / W * 1e9:.1f} "
+        f"({'generated' if gen else 'blocked product of cubic_kernel'}, {d2_fl / (d2 / W) / 1e9:.1f} "
+        f"GFLOP/s, {d2_fl / (d2 / W) / 1e9 / mach['per_core'] * 2:.2f} of the 256-bit peak), "
+        f"predictor pass {pr / W * 1e9:.1f}, corrector pass "
         f"{co / W * 1e9:.1f}, final pass {fi / W * 1e9:.1f}\n"
         "\n| path | total (ns / sample-step) | product | derivatives | corrector lanes "
         "masked | rest | substeps / step | passes / substep (open) | lanes run / open |"
@@ -213,7 +240,7 @@ def profile(fid: str, got: dict) -> None:
         P = np.empty((MT.shape[0], T))
         prod1 = _timer(_rep_product, (MT, H, 0, p, W, P), max(1, reps // 10)) / W
         prod2 = prod1
-        if n_blk == 1 and gen:  # v2: one padded run (loop_kernel.product1)
+        if n_blk == 1:  # v2 (generated or blocked): one padded run (loop_kernel.product1)
             Jp = -(-MT.shape[1] // loop_kernel.PAD) * loop_kernel.PAD
             MTp = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, Jp - MT.shape[1]))))
             Hp = small(T, pn + Jp)
@@ -221,14 +248,13 @@ def profile(fid: str, got: dict) -> None:
         for ver in (1, 2):
             prod = prod1 if ver == 1 else prod2
             per, _, passes, nsub, steps = keep["compiled", ver, aero]
-            st = keep["compiled", 2, aero][1]  # lane counts (v2 counts them; v1 the same)
+            st = keep["compiled", 2, aero][1]  # lane counts (v1 the same)
             run_ = st[0] / max(st[2], 1)  # corrector lanes run per Hamming substep
             open_ = st[1] / max(st[2], 1)
-            if not gen:  # not counted (v1 code): the passes taken, a lower bound
-                run_ = open_ = passes
             if ver == 1 or not gen:
-                der = nsub * (2 + run_) * d1 / W
-                masked = nsub * (run_ - open_) * d1 / W
+                d = d1 if ver == 1 else d2
+                der = nsub * (2 + run_) * d / W
+                masked = nsub * (run_ - open_) * d / W
             else:
                 der = nsub * (pr + run_ * co + fi) / W
                 masked = nsub * (run_ - open_) * co / W
@@ -241,16 +267,18 @@ def profile(fid: str, got: dict) -> None:
             )
 
 
-def study(states: int, n_each: int) -> None:
+def study(states: int, n_each: int, threads: int) -> None:
     ms = {"exact": DeltaWingModel(), "rom": DeltaWingModel(aero="rom", rom_states=states)}
     n = 5 * n_each
+    os.environ["UQCORE_DELTAWING_THREADS"] = str(threads)
+    paths = PATHS if threads == 1 else PATHS[2::2]  # several threads: v2 only
     print(
-        f"\nThe paper's study: {n} realizations (5 speeds x {n_each}, 2 s), one thread per "
-        "path\n\n| path | CPU (s) | CPU / 2 cores (s) | python/exact over path | load |"
-        "\n|---|---|---|---|---|"
+        f"\nThe paper's study: {n} realizations (5 speeds x {n_each}, 2 s), {threads} "
+        "thread(s) per path\n\n| path | CPU (s) | wall (s) | CPU / 2 cores (s) | "
+        f"{label(paths[0])} over path (CPU) | load |\n|---|---|---|---|---|---|"
     )
     base = None
-    for path in PATHS:
+    for path in paths:
         loop, ver, aero = path
         coupled.DEFAULT_LOOP = loop
         loop_kernel.VERSION = ver
@@ -258,16 +286,82 @@ def study(states: int, n_each: int) -> None:
         batch = ms[aero].prepare_inputs(
             {"thickness": rng.normal(0.0016, 8e-5, n), "velocity": np.repeat(SPEEDS, n_each)}
         )
-        c = time.process_time()
+        ms[aero].march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
+        c, w = time.process_time(), time.perf_counter()
         ms[aero].march(batch)
-        cpu = time.process_time() - c
+        cpu, wall = time.process_time() - c, time.perf_counter() - w
         base = base or cpu
         print(
-            f"| {label(path)} | {cpu:.1f} | {cpu / 2:.1f} | {base / cpu:.2f} | "
+            f"| {label(path)} | {cpu:.1f} | {wall:.1f} | {cpu / 2:.1f} | {base / cpu:.2f} | "
             f"{os.getloadavg()[0]:.1f} |",
             flush=True,
         )
     loop_kernel.VERSION = 2
+    coupled.DEFAULT_LOOP = "compiled"
+    os.environ.pop("UQCORE_DELTAWING_THREADS")
+
+
+#: (label, subiteration_tol, max_subiterations) of the pass study: the default, tighter
+#: and looser tolerances, and a fixed number of passes (a tolerance no pass meets).
+TOLERANCES = (("1e-10", 1e-10, 50), ("1e-8", 1e-8, 10), ("1e-6 (default)", 1e-6, 10),
+              ("1e-5", 1e-5, 10), ("1e-4", 1e-4, 10), ("2 passes", 1e-30, 2),
+              ("1 pass", 1e-30, 1))  # fmt: skip
+
+
+def tolerances(fid: str, states: int, n_each: int) -> None:
+    """rms_tip's change and the cost against the corrector passes, over the studies'
+    speeds (version 2, ``aero = "rom"``, 2 s), against the tightest tolerance."""
+    rng = np.random.default_rng(5)
+    inp = {"thickness": rng.normal(0.0016, 8e-5, 5 * n_each),
+           "velocity": np.repeat(SPEEDS, n_each)}  # fmt: skip
+    loop_kernel.VERSION = 2
+    coupled.DEFAULT_LOOP = "compiled"
+    got = {}
+    for name, tol, cap in TOLERANCES:
+        m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states,
+                           subiteration_tol=tol, max_subiterations=cap)  # fmt: skip
+        batch = m.prepare_inputs(inp)
+        m.march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
+        c = time.process_time()
+        r = m.march(batch)
+        cpu = time.process_time() - c
+        struct_steps = float((r.n_steps * r.substeps).sum())
+        got[name] = (r, cpu, r.corrector_passes.sum() / struct_steps)
+    ref = got[TOLERANCES[0][0]][0].rms_tip
+    dft = got["1e-6 (default)"][0].rms_tip
+    print(
+        f"\nCorrector passes, {fid} fidelity, rom, {n_each} realizations per speed x 2 s "
+        f"(load {os.getloadavg()[0]:.1f}): largest relative change of rms_tip against "
+        f"tolerance {TOLERANCES[0][0]} (against the default)\n\n| tolerance | passes / "
+        "substep | CPU (ms / realization) | "
+        + " | ".join(f"{u:.0f} m/s" for u in SPEEDS)
+        + " |\n|"
+        + "---|" * (3 + len(SPEEDS))
+    )
+    for name, _, _ in TOLERANCES:
+        r, cpu, ps = got[name]
+        cells = []
+        for u in SPEEDS:
+            k = inp["velocity"] == u
+            d1 = np.max(np.abs(r.rms_tip[k] - ref[k]) / np.abs(ref[k]))
+            d2 = np.max(np.abs(r.rms_tip[k] - dft[k]) / np.abs(dft[k]))
+            cells.append(f"{d1:.1e} ({d2:.1e})")
+        print(f"| {name} | {ps:.2f} | {cpu / len(ref) * 1e3:.2f} | " + " | ".join(cells) + " |",
+              flush=True)  # fmt: skip
+    print("\nmean rms_tip per speed (tightest):",
+          ", ".join(f"{np.mean(ref[inp['velocity'] == u]):.3g}" for u in SPEEDS))  # fmt: skip
+    print("\nAt 27 m/s, batch 64 and 500 (the table above), three variants in turn, twice:")
+    for b in (64, 500):
+        best = {}
+        for _ in range(2):
+            for name, tol, cap in (TOLERANCES[2], TOLERANCES[4], TOLERANCES[6]):
+                m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states,
+                                   subiteration_tol=tol, max_subiterations=cap)  # fmt: skip
+                cpu_cost(m, "compiled", 2, 1)
+                c, _ = cpu_cost(m, "compiled", b, 2 if b <= 64 else 1, seed=b)
+                best[name] = min(best.get(name, math.inf), c / b * 1e3)
+        print(f"- batch {b}: " + ", ".join(f"{k} {v:.2f} ms" for k, v in best.items())
+              + f" per realization (load {os.getloadavg()[0]:.1f})", flush=True)  # fmt: skip
 
 
 def main() -> None:
@@ -276,6 +370,10 @@ def main() -> None:
     ap.add_argument("--states", type=int, default=24, help="rom_states (default 24)")
     ap.add_argument("--study", action="store_true", help="also the 25 000-realization study")
     ap.add_argument("--batches", type=int, nargs="*", help="batch sizes (default per fidelity)")
+    ap.add_argument("--threads", type=int, default=1, help="threads of the study (default 1)")
+    ap.add_argument("--tolerances", type=int, metavar="N", default=0,
+                    help="also the pass study: N realizations per speed (rom)")  # fmt: skip
+    ap.add_argument("--no-table", action="store_true", help="skip the tables and profiles")
     args = ap.parse_args()
     mach = machine()
     print(f"{mach['name']}, {mach['isa']}, {mach['per_core']:.1f} GFLOP/s per core assumed")
@@ -283,10 +381,13 @@ def main() -> None:
     fids = ["paper", "high"] if args.fidelity == "both" else [args.fidelity]
     for fid in fids:
         default = [64, 500, 5000] if fid == "paper" else [64, 500]
-        got = table(fid, args.states, args.batches or default, mach)
-        profile(fid, got)
+        if not args.no_table:
+            got = table(fid, args.states, args.batches or default, mach)
+            profile(fid, got, mach)
+        if args.tolerances:
+            tolerances(fid, args.states, args.tolerances)
     if args.study:
-        study(args.states, 5000)
+        study(args.states, 5000, args.threads)
     print(f"\nload average at end: {os.getloadavg()}")
 
 
