@@ -179,7 +179,8 @@ class DeltaWingModel(Model):
 
     name = "delta-wing"
     non_result_options = ("max_steps",)
-    #: 1: the plate modes from a fixed ARPACK start vector and one BLAS thread.
+    #: 1: the plate modes from a fixed ARPACK start vector and one BLAS thread; above 4
+    #: modes the blocked structural derivative (round-off).
     numerics_revision = 1
     inputs = (
         InputSpec("thickness", "m", THICKNESS, 1e-5, 0.05, "plate thickness h"),
