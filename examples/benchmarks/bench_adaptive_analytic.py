@@ -142,6 +142,25 @@ CASES = {
                 {"boundary": "classifier", "boundary_estimate": "midpoint"},
             ),
             (
+                "change-surface classifier (midpoint, region 2 auto)",
+                "change-surface",
+                {
+                    "boundary": "classifier",
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "auto",
+                },
+            ),
+            (
+                "change-surface classifier (midpoint, region 2 auto, exceedance)",
+                "change-surface",
+                {
+                    "boundary": "classifier",
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                },
+            ),
+            (
                 "change-surface classifier (midpoint, region 2 gp, exceedance)",
                 "change-surface",
                 {
@@ -166,6 +185,15 @@ CASES = {
                 {"boundary_estimate": "midpoint", "region2_model": "auto"},
             ),
             (
+                "change-surface (midpoint, region 2 auto, exceedance)",
+                "change-surface",
+                {
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                },
+            ),
+            (
                 "change-surface (midpoint, region 2 gp, exceedance)",
                 "change-surface",
                 {
@@ -181,6 +209,7 @@ CASES = {
 # cases that are a registered model with options: name -> (model, options)
 VARIANTS = {"saturating-onset": ("supercritical-onset", {"onset": "saturating"})}
 MEAN, STD = 1.0, 0.1
+INITIAL: dict[int, int] = {}  # --initial D=N: the adaptive designs' initial LHS size in D-D
 
 
 def lhs(d: int, n: int, seed: int) -> np.ndarray:
@@ -221,7 +250,7 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, c
     if adaptive is None:
         pass
     elif adaptive:
-        n0 = 4 if d == 1 else (d + 1) * (d + 2)  # two quadratics' coefficients
+        n0 = INITIAL.get(d, 4 if d == 1 else (d + 1) * (d + 2))  # two quadratics' coefficients
         X = lhs(d, n0, seed)
         y = full(X)
         while len(y) < budget:
@@ -246,7 +275,9 @@ def main() -> None:
     ap.add_argument("--methods", nargs="*", default=None, help="label substrings to run")
     ap.add_argument("--cache", default=None, help="directory of saved adaptive designs")
     ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
+    ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
     args = ap.parse_args()
+    INITIAL.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     if args.cache:
         import os
 

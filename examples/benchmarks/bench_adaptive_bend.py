@@ -113,7 +113,9 @@ def main() -> None:
     ap.add_argument("--exclude", nargs="*", default=None, help="label substrings to skip")
     ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
     ap.add_argument("--per-case", action="store_true")
+    ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
     args = ap.parse_args()
+    INITIAL.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     warnings.simplefilter("ignore")
     rng = np.random.default_rng(args.seed)
     cases = [draw_case(rng, d) for d in (1, 2) for _ in range(args.cases)]

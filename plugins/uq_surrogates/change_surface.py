@@ -46,7 +46,8 @@ from uq_surrogates.regions import (
     check_region2_model,
     committee_votes,
     fallback_degree,
-    region2_squared,
+    region2_choice,
+    region2_gp,
 )
 from uqcore.errors import UQInputError
 from uqcore.options import as_choice, as_float, as_int
@@ -109,9 +110,10 @@ class ChangeSurface(TwoRegionSurrogate):
         reaches the threshold); the latter two keep the logistic-regression direction.
     region2_model
         ``"quadratic"`` (default), ``"square"``, ``"auto"`` or ``"gp"`` (region 2 a
-        Gaussian process, whatever ``region_models`` says): as in
+        Gaussian process with a linear trend, whatever ``region_models`` says): as in
         :class:`~uq_surrogates.two_region.TwoRegionQuadratic`, for a ``"quadratic"``
-        region-2 model (its polynomial fitted to ``y |y|`` or not).
+        region-2 model (``"square"``: its polynomial fitted to ``y |y|``; ``"auto"``: the
+        quadratic, the square or the Gaussian process by leave-one-out).
     acquisition
         ``"boundary"`` (default) or ``"exceedance"``: what :meth:`suggest` targets, as in
         :class:`~uq_surrogates.two_region.TwoRegionQuadratic`.
@@ -421,12 +423,15 @@ class ChangeSurface(TwoRegionSurrogate):
                 Xk = np.vstack([Xk, Xa])
                 yk = np.concatenate([yk, np.full(len(Xa), self.threshold_)])
                 wk = np.concatenate([wk, wa])
-            if k == 1 and self.region2_model == "gp":
-                name, params = "gp", {}
-            elif k == 1 and name == "quadratic" and self.region2_model != "quadratic":
+            choice = self.region2_model
+            if k == 1 and choice == "auto" and name == "quadratic":
                 degree = fallback_degree(len(yk), d, int(params.get("degree", 2)))
-                squared = region2_squared(self.region2_model, degree, Xk, yk, wk)
-                params = {**params, "squared": squared}
+                choice = region2_choice(choice, degree, Xk, yk, wk)
+            if k == 1 and choice == "gp" and len(np.unique(Xk, axis=0)) >= 2:
+                models.append(region2_gp(Xk, yk))
+                continue
+            if k == 1 and name == "quadratic" and choice == "square":
+                params = {**params, "squared": True}
             models.append(self._fit_region_model(name, params, Xk, yk, wk, k + 1))
         self.models_ = models
         return self

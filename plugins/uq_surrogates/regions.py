@@ -192,6 +192,61 @@ def check_region2_model(value: object) -> str:
     return str(value)
 
 
+GP2_KERNEL = "matern52+linear"  # region 2's Gaussian process: a trend, so it extrapolates
+
+
+def region2_gp(X: NDArray[np.float64], y: NDArray[np.float64]) -> Surrogate:
+    """Region 2's Gaussian process (kernel :data:`GP2_KERNEL`) fitted to its distinct points."""
+    from uq_surrogates.gp import GaussianProcess
+
+    Xu, idx = np.unique(X, axis=0, return_index=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return GaussianProcess(kernel=GP2_KERNEL).fit(Xu, y[idx])
+
+
+def region2_choice(
+    choice: str,
+    degree: int,
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    weights: NDArray[np.float64],
+) -> str:
+    """The region-2 model for ``region2_model = choice``: "quadratic", "square" or "gp".
+
+    ``"auto"`` compares the leave-one-out error (in output units, weighted sum of squares)
+    on the region's points of the polynomial of ``degree`` in ``y``, the one in ``y |y|``
+    and the Gaussian process of :func:`region2_gp` (its hyperparameters refitted in every
+    fold, as the polynomials are), and keeps the smallest; the plain polynomial on ties
+    and when a fold would leave fewer points than its coefficients (no choice can be
+    made on the same folds), and the Gaussian process only where every fold keeps at
+    least three distinct points.
+    """
+    from uq_surrogates.quadratic import QuadraticResponseSurface
+
+    if choice != "auto":
+        return choice
+    n_coef = comb(X.shape[1] + degree, degree)
+    if len(y) - 1 < n_coef:  # every fold must still determine the polynomial
+        return "quadratic"
+    names = ["quadratic", "square"]
+    if len(np.unique(X, axis=0)) - 1 >= 3:
+        names.append("gp")
+    errors = {}
+    for name in names:
+        residuals = np.empty(len(y))
+        for i in range(len(y)):
+            keep = np.arange(len(y)) != i
+            if name == "gp":
+                model = region2_gp(X[keep], y[keep])
+            else:
+                model = QuadraticResponseSurface(degree=degree, squared=name == "square")
+                model.fit(X[keep], y[keep], sample_weight=weights[keep])
+            residuals[i] = model.predict(X[i : i + 1])[0] - y[i]
+        errors[name] = float(np.sum(weights * residuals**2))
+    return min(errors, key=lambda name: errors[name])  # first on ties: the quadratic
+
+
 def region2_squared(
     choice: str,
     degree: int,
@@ -201,27 +256,9 @@ def region2_squared(
 ) -> bool:
     """Whether the region-2 polynomial is fitted to ``y |y|``, for ``region2_model = choice``.
 
-    ``"auto"`` compares the leave-one-out rms error (in output units, weighted) of the
-    polynomial in ``y`` and in ``y |y|`` on the region's points and keeps the smaller,
-    the plain one on ties and when a fold would leave fewer points than coefficients.
+    ``"square"``, or ``"auto"`` when :func:`region2_choice` picks the squared polynomial.
     """
-    from uq_surrogates.quadratic import QuadraticResponseSurface
-
-    if choice != "auto":
-        return choice == "square"
-    n_coef = comb(X.shape[1] + degree, degree)
-    if len(y) - 1 < n_coef:  # every fold must still determine the polynomial
-        return False
-    errors = {}
-    for squared in (False, True):
-        residuals = np.empty(len(y))
-        for i in range(len(y)):
-            keep = np.arange(len(y)) != i
-            model = QuadraticResponseSurface(degree=degree, squared=squared)
-            model.fit(X[keep], y[keep], sample_weight=weights[keep])
-            residuals[i] = model.predict(X[i : i + 1])[0] - y[i]
-        errors[squared] = float(np.sum(weights * residuals**2))
-    return errors[True] < errors[False]
+    return region2_choice(choice, degree, X, y, weights) == "square"
 
 
 class ExtrapolationObjective:

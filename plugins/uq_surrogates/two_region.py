@@ -27,11 +27,10 @@ from uq_surrogates.regions import (
     check_boundary_estimate,
     check_region2_model,
     fallback_degree,
-    region2_squared,
+    region2_choice,
+    region2_gp,
 )
 from uqcore.errors import UQInputError
-
-GP2_KERNEL = "matern52+linear"  # region 2's Gaussian process: a trend, so it extrapolates
 
 
 class TwoRegionQuadratic(TwoRegionSurrogate):
@@ -61,11 +60,11 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
     region2_model
         The region-2 (post-bifurcation) response surface: ``"quadratic"`` (the paper),
         ``"square"`` (a quadratic in ``y |y|``, its signed root predicted: a branch that
-        grows like the root of the distance to the boundary) or ``"auto"`` (the one of the
-        two with the smaller leave-one-out error on the region-2 runs; the quadratic when
-        the region has too few runs to tell) or ``"gp"`` (the ``gp`` surrogate, a
-        Gaussian process, whose posterior spread feeds :meth:`suggest` and the
-        intervals: a branch of any smooth shape between its runs).
+        grows like the root of the distance to the boundary), ``"gp"`` (the ``gp``
+        surrogate, a Gaussian process with a linear trend, whose posterior spread feeds
+        :meth:`suggest` and the intervals: a branch of any smooth shape between its runs)
+        or ``"auto"`` (the one of the three with the smallest leave-one-out error on the
+        region-2 runs; the quadratic when the region has too few runs to tell).
     acquisition
         What :meth:`suggest` targets when given levels: ``"boundary"`` (the boundary's
         disputed probability first, then the level crossings) or ``"exceedance"`` (the
@@ -88,6 +87,8 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         Training points on the wrong side of the fitted boundary (0 for separable data).
     models_
         The region-1 and region-2 :class:`QuadraticResponseSurface`.
+    region2_choice_
+        The region-2 model used: ``"quadratic"``, ``"square"`` or ``"gp"``.
     region2_squared_
         Whether the region-2 polynomial is fitted to ``y |y|`` (``region2_model``).
     """
@@ -235,16 +236,15 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
                 yk = np.concatenate([yk, np.full(len(Xa), self.threshold_)])
                 weights = np.concatenate([weights, wa])
             squared = False
-            if k == 1 and self.region2_model == "gp" and len(np.unique(Xk, axis=0)) >= 2:
-                from uq_surrogates.gp import GaussianProcess
-
-                self.region2_squared_ = False
-                Xu, idx = np.unique(Xk, axis=0, return_index=True)
-                models.append(GaussianProcess(kernel=GP2_KERNEL).fit(Xu, yk[idx]))
-                continue
             if k == 1:
-                squared = region2_squared(self.region2_model, degs[k], Xk, yk, weights)
-                self.region2_squared_ = squared
+                choice = region2_choice(self.region2_model, degs[k], Xk, yk, weights)
+                if choice == "gp" and len(np.unique(Xk, axis=0)) < 2:
+                    choice = "quadratic"  # a Gaussian process needs two distinct points
+                self.region2_choice_ = choice
+                squared = self.region2_squared_ = choice == "square"
+                if choice == "gp":
+                    models.append(region2_gp(Xk, yk))
+                    continue
             model = QuadraticResponseSurface(degree=degs[k], squared=squared)
             models.append(model.fit(Xk, yk, weights))
         self.models_ = models

@@ -164,6 +164,44 @@ def test_region2_auto_picks_by_leave_one_out_error():
     assert not s.region2_squared_
 
 
+@pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
+def test_region2_auto_chooses_among_quadratic_square_and_gp(surrogate):
+    """Each of the three wins where it is the right shape: a quadratic branch, a square-root
+    onset (a line in y|y|) and a branch that levels off and climbs again (neither)."""
+    from uq_surrogates.gp import GaussianProcess
+
+    X = np.linspace(0.8, 1.3, 14)[:, None]
+    x = X[:, 0]
+    branches = {
+        "quadratic": np.where(x > 1.0, 1.0 + 8 * (x - 1.0) - 20 * (x - 1.0) ** 2, 0.0),
+        "square": np.where(x > 1.0, np.sqrt(np.maximum(x - 1.0, 0.0)) * 4.0, 0.0),
+        "gp": np.where(x > 1.0, 1.0 + np.tanh((x - 1.15) / 0.03) + 4.0 * (x - 1.0), 0.0),
+    }
+    for expected, y in branches.items():
+        s = uqcore.load_surrogate(surrogate, region2_model="auto").fit(X, y)
+        region2 = s.models_[1]
+        got = (
+            "gp"
+            if isinstance(region2, GaussianProcess)
+            else ("square" if region2.squared else "quadratic")
+        )
+        assert got == expected
+        if surrogate == "two-region-quadratic":
+            assert s.region2_choice_ == expected
+    # the bending branch: the Gaussian process chosen predicts it far better than either
+    # polynomial between the runs
+    x_new = np.linspace(1.05, 1.28, 24)[:, None]
+    truth = 1.0 + np.tanh((x_new[:, 0] - 1.15) / 0.03) + 4.0 * (x_new[:, 0] - 1.0)
+    y = branches["gp"]
+    err = {
+        m: np.abs(
+            uqcore.load_surrogate(surrogate, region2_model=m).fit(X, y).predict(x_new) - truth
+        ).max()
+        for m in ("auto", "quadratic", "square")
+    }
+    assert err["auto"] < 0.5 * min(err["quadratic"], err["square"])
+
+
 def test_region2_model_round_trips_and_is_validated():
     _, X, y = _onset_design("saturating")
     s = uqcore.load_surrogate("two-region-quadratic", region2_model="auto").fit(X, y)
