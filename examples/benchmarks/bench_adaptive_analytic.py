@@ -7,8 +7,9 @@ off, so that one level crosses it far from the boundary) and each of
 
 - **fixed**: an LHS of the full budget, fitted once;
 - **adaptive**: an LHS of 4 runs (1-D) or of the surrogate's minimum size (its
-  coefficient count; the GP gets the same size as the two-region surrogates), then a
-  simple loop -- ``suggest`` one point among the Monte Carlo candidates, run the model
+  coefficient count; the GP gets the same size as the two-region surrogates; with the
+  exceedance acquisition ``adaptive_initial_size``: 4, 6 and 15 runs; ``--initial D=N``
+  sets it in D-D), then a simple loop -- ``suggest`` one point among the Monte Carlo candidates, run the model
   there, repeat -- until the budget is spent (the study runner's loop comes later).
 
 Budgets: the paper's 8 runs (1-D) and 15 runs (2-D); 40 in 4-D, the same ratio of runs to
@@ -36,6 +37,7 @@ import warnings
 import numpy as np
 from scipy import stats
 from scipy.stats import qmc
+from uq_surrogates.regions import adaptive_initial_size
 
 import uqcore
 from uqcore.params import RandomParameter
@@ -217,6 +219,15 @@ def lhs(d: int, n: int, seed: int) -> np.ndarray:
     return MEAN + STD * stats.norm.ppf(qmc.LatinHypercube(d=d, seed=seed).random(n))
 
 
+def initial_size(d: int, budget: int, params: dict) -> int:
+    """The initial LHS of an adaptive design: 4 (1-D) or two quadratics' coefficients (the
+    boundary acquisition cannot fit from fewer); with the exceedance acquisition, which
+    fits provisionally from d + 2 runs, ``adaptive_initial_size`` (1-D: 4, 2-D: 6, 4-D: 15)."""
+    if params.get("acquisition") == "exceedance":
+        return adaptive_initial_size(d, budget)
+    return 4 if d == 1 else (d + 1) * (d + 2)
+
+
 def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, cache=None):
     """Fit on one design (fixed or sequential); the errors and intervals of P(y > L)."""
     d = model.dim
@@ -250,7 +261,7 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, c
     if adaptive is None:
         pass
     elif adaptive:
-        n0 = INITIAL.get(d, 4 if d == 1 else (d + 1) * (d + 2))  # two quadratics' coefficients
+        n0 = INITIAL.get(d, initial_size(d, budget, params))
         X = lhs(d, n0, seed)
         y = full(X)
         while len(y) < budget:

@@ -4,7 +4,8 @@ Random cases (``--cases`` per dimension, 1-D and 2-D, from ``--seed``, default 1
 development seed, not the held-out 2026) whose region-2 branch levels off and climbs
 again between the runs, one level crossing the bend, one nearer the boundary. Exact
 ``P(y > L)`` by the model's quadrature. Designs as in ``bench_adaptive_analytic.py``: an
-LHS of the paper's budget (8 runs in 1-D, 15 in 2-D), or an LHS of 4 / 12 runs and then
+LHS of the paper's budget (8 runs in 1-D, 15 in 2-D), or an LHS of 4 / 12 runs (with the
+exceedance acquisition 4 / 6, ``adaptive_initial_size``; ``--initial D=N``) and then
 ``suggest`` one run at a time; ``--designs`` LHS seeds per case, two levels each. One row
 per (d, surrogate, design): median and 90th percentile of ``|P_surrogate - P_exact|``,
 coverage and mean width of the 95% interval of ``statistic_intervals``.
@@ -23,6 +24,7 @@ import warnings
 import numpy as np
 from scipy import stats
 from scipy.stats import qmc
+from uq_surrogates.regions import adaptive_initial_size
 from uq_testmodels.bend import case_model, draw_case, normal_inputs
 
 import uqcore
@@ -75,7 +77,8 @@ METHODS = {
     ],
 }
 BUDGET = {1: 8, 2: 15}
-INITIAL = {1: 4, 2: 12}
+INITIAL = {1: 4, 2: 12}  # the exceedance acquisition: adaptive_initial_size (4, 6)
+OVERRIDE: dict[int, int] = {}  # --initial D=N
 
 
 def lhs(d: int, n: int, seed: int, sigma: float) -> np.ndarray:
@@ -91,7 +94,10 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
         return model.evaluate({f"x{i + 1}": X[:, i] for i in range(d)})["y"]
 
     s = uqcore.load_surrogate(surrogate, **params)
-    X = lhs(d, INITIAL[d] if adaptive else BUDGET[d], seed, case["sigma"])
+    n0 = INITIAL[d]
+    if params.get("acquisition") == "exceedance" and d not in OVERRIDE:
+        n0 = adaptive_initial_size(d, BUDGET[d])  # it fits provisionally from d + 2 runs
+    X = lhs(d, n0 if adaptive else BUDGET[d], seed, case["sigma"])
     y = full(X)
     while len(y) < BUDGET[d]:
         idx = s.suggest(X, y, X_mc, 1, levels=levels)
@@ -115,7 +121,8 @@ def main() -> None:
     ap.add_argument("--per-case", action="store_true")
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
     args = ap.parse_args()
-    INITIAL.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
+    OVERRIDE.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
+    INITIAL.update(OVERRIDE)
     warnings.simplefilter("ignore")
     rng = np.random.default_rng(args.seed)
     cases = [draw_case(rng, d) for d in (1, 2) for _ in range(args.cases)]

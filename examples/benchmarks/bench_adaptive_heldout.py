@@ -18,8 +18,8 @@ is an :class:`~uq_testmodels.onset.OnsetModel` ``y = F(m(x))`` with
 
 The exact ``P(y > L)`` comes from the model's quadrature (``OnsetModel.exceedance``).
 Budgets are the paper's (8 runs in 1-D, 15 in 2-D); the designs are those of
-``bench_adaptive_analytic.py`` (an LHS of the budget, or an LHS of 4 / 12 runs and then
-``suggest`` one run at a time), ``--designs`` random LHS seeds per case. Reported: one
+``bench_adaptive_analytic.py`` (an LHS of the budget, or an LHS of 4 / 12 runs, with the
+exceedance acquisition 4 / 6, and then ``suggest`` one run at a time), ``--designs`` random LHS seeds per case. Reported: one
 row per (d, surrogate, design) over all cases, designs and levels (median and 90th
 percentile of ``|P_surrogate - P_exact|``, coverage and mean width of the 95% interval),
 and with ``--per-case`` one row per case.
@@ -40,6 +40,7 @@ import numpy as np
 from scipy import stats
 from scipy.optimize import brentq
 from scipy.stats import qmc
+from uq_surrogates.regions import adaptive_initial_size
 from uq_testmodels.onset import SMALL, OnsetModel
 
 import uqcore
@@ -69,6 +70,16 @@ METHODS = {
             {"boundary": "classifier", "boundary_estimate": "midpoint", "region2_model": "auto"},
         ),
         (
+            "change-surface classifier (midpoint, region 2 auto, exceedance)",
+            "change-surface",
+            {
+                "boundary": "classifier",
+                "boundary_estimate": "midpoint",
+                "region2_model": "auto",
+                "acquisition": "exceedance",
+            },
+        ),
+        (
             "change-surface classifier (midpoint, region 2 gp, exceedance)",
             "change-surface",
             {
@@ -82,7 +93,8 @@ METHODS = {
     ],
 }
 BUDGET = {1: 8, 2: 15}
-INITIAL = {1: 4, 2: 12}
+INITIAL = {1: 4, 2: 12}  # the exceedance acquisition: adaptive_initial_size (4, 6)
+OVERRIDE: dict[int, int] = {}  # --initial D=N
 
 
 def case_model(d: int, params: dict[str, Any]) -> OnsetModel:
@@ -146,7 +158,10 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
         return model.evaluate({f"x{i + 1}": X[:, i] for i in range(d)})["y"]
 
     s = uqcore.load_surrogate(surrogate, **params)
-    X = lhs(d, INITIAL[d] if adaptive else BUDGET[d], seed, case["sigma"])
+    n0 = INITIAL[d]
+    if params.get("acquisition") == "exceedance" and d not in OVERRIDE:
+        n0 = adaptive_initial_size(d, BUDGET[d])  # it fits provisionally from d + 2 runs
+    X = lhs(d, n0 if adaptive else BUDGET[d], seed, case["sigma"])
     y = full(X)
     while len(y) < BUDGET[d]:
         idx = s.suggest(X, y, X_mc, 1, levels=levels)
@@ -166,7 +181,11 @@ def main() -> None:
     ap.add_argument("--per-case", action="store_true")
     ap.add_argument("--methods", nargs="*", default=None, help="label substrings to run")
     ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
+    ap.add_argument("--dims", type=int, nargs="*", default=[1, 2])
+    ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
     args = ap.parse_args()
+    OVERRIDE.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
+    INITIAL.update(OVERRIDE)
     warnings.simplefilter("ignore")
     rng = np.random.default_rng(args.seed)
     cases = [draw_case(rng, d) for d in (1, 2) for _ in range(args.cases)]
@@ -191,7 +210,7 @@ def main() -> None:
     header = "| d (budget) | surrogate | design | median err | p90 err | coverage | mean width |"
     print(header + (" s/design |" if not args.per_case else " case |"))
     print("|---|---|---|---:|---:|---:|---:|---:|")
-    for d in (1, 2):
+    for d in args.dims:
         for label, surrogate, params in METHODS[d]:
             if args.methods and not any(m in label for m in args.methods):
                 continue

@@ -76,6 +76,21 @@ def _complete(
     return np.concatenate([chosen, more])
 
 
+def adaptive_initial_size(d: int, budget: int) -> int:
+    """Initial Latin hypercube size of an adaptive two-region design of ``budget`` runs.
+
+    One quadratic's coefficients, ``comb(d + 2, 2)`` (at least 4), and at most half the
+    budget: enough space-filling runs to see the response's trend over the whole input
+    space and to find both regions, the rest left to ``suggest`` (with the exceedance
+    acquisition, which fits provisionally from ``d + 2`` runs). 1-D: 4 of 8, 2-D: 6 of
+    15, 4-D: 15 of 40. Measured on the analytic cases and the bending family
+    (docs/adaptive.md): in 2-D 6 initial runs beat 7, 8 and 12.
+    """
+    if d < 1 or budget < 1:
+        raise UQInputError("design.size", f"needs d >= 1 and a budget >= 1, got {d}, {budget}")
+    return max(1, min(max(4, comb(d + 2, 2)), budget // 2))
+
+
 class OneRegionWarning(UserWarning):
     """All training points fell in one region: the surrogate is a one-region fit."""
 

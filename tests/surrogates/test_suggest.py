@@ -165,3 +165,14 @@ def test_boundary_doubt_that_moves_no_exceedance_is_not_bisected():
     assert abs(s.predict(C[k : k + 1])[0] - 0.8) < 0.1  # at the level crossing instead
     (k,) = s.suggest(X_GAP, y, C, n=1, levels=[0.3])  # 0.3 is crossed in the gap: bisect
     assert lo < s._signed_score(C[k : k + 1])[0] < hi
+
+
+def test_adaptive_initial_size_rule():
+    """One quadratic's coefficients (at least 4), at most half the budget."""
+    from uq_surrogates.regions import adaptive_initial_size
+
+    assert [adaptive_initial_size(d, b) for d, b in ((1, 8), (2, 15), (4, 40))] == [4, 6, 15]
+    assert adaptive_initial_size(2, 8) == 4  # half the budget caps it
+    assert adaptive_initial_size(3, 100) == 10
+    with pytest.raises(UQInputError, match=r"^design\.size: "):
+        adaptive_initial_size(0, 8)
