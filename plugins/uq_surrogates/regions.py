@@ -83,8 +83,9 @@ def adaptive_initial_size(d: int, budget: int) -> int:
     budget: enough space-filling runs to see the response's trend over the whole input
     space and to find both regions, the rest left to ``suggest`` (with the exceedance
     acquisition, which fits provisionally from ``d + 2`` runs). 1-D: 4 of 8, 2-D: 6 of
-    15, 4-D: 15 of 40. Measured on the analytic cases and the bending family
-    (docs/adaptive.md): in 2-D 6 initial runs beat 7, 8 and 12.
+    15, 4-D: 15 of 40. Measured on the curved boundary and the bending family
+    (docs/adaptive.md): in 2-D, of 4, 6, 7, 8 and 12 initial runs, 6 had the lowest
+    p90 error and 12 was worse in median and coverage; in 4-D no gain was measured.
     """
     if d < 1 or budget < 1:
         raise UQInputError("design.size", f"needs d >= 1 and a budget >= 1, got {d}, {budget}")
