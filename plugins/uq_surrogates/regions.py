@@ -76,6 +76,22 @@ def _complete(
     return np.concatenate([chosen, more])
 
 
+def adaptive_initial_size(d: int, budget: int) -> int:
+    """Initial Latin hypercube size of an adaptive two-region design of ``budget`` runs.
+
+    One quadratic's coefficients, ``comb(d + 2, 2)`` (at least 4), and at most half the
+    budget: enough space-filling runs to see the response's trend over the whole input
+    space and to find both regions, the rest left to ``suggest`` (with the exceedance
+    acquisition, which fits provisionally from ``d + 2`` runs). 1-D: 4 of 8, 2-D: 6 of
+    15, 4-D: 15 of 40. Measured on the curved boundary and the bending family
+    (docs/adaptive.md): in 2-D, of 4, 6, 7, 8 and 12 initial runs, 6 had the lowest
+    p90 error and 12 was worse in median and coverage; in 4-D no gain was measured.
+    """
+    if d < 1 or budget < 1:
+        raise UQInputError("design.size", f"needs d >= 1 and a budget >= 1, got {d}, {budget}")
+    return max(1, min(max(4, comb(d + 2, 2)), budget // 2))
+
+
 class OneRegionWarning(UserWarning):
     """All training points fell in one region: the surrogate is a one-region fit."""
 
@@ -192,6 +208,61 @@ def check_region2_model(value: object) -> str:
     return str(value)
 
 
+GP2_KERNEL = "matern52+linear"  # region 2's Gaussian process: a trend, so it extrapolates
+
+
+def region2_gp(X: NDArray[np.float64], y: NDArray[np.float64]) -> Surrogate:
+    """Region 2's Gaussian process (kernel :data:`GP2_KERNEL`) fitted to its distinct points."""
+    from uq_surrogates.gp import GaussianProcess
+
+    Xu, idx = np.unique(X, axis=0, return_index=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return GaussianProcess(kernel=GP2_KERNEL).fit(Xu, y[idx])
+
+
+def region2_choice(
+    choice: str,
+    degree: int,
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    weights: NDArray[np.float64],
+) -> str:
+    """The region-2 model for ``region2_model = choice``: "quadratic", "square" or "gp".
+
+    ``"auto"`` compares the leave-one-out error (in output units, weighted sum of squares)
+    on the region's points of the polynomial of ``degree`` in ``y``, the one in ``y |y|``
+    and the Gaussian process of :func:`region2_gp` (its hyperparameters refitted in every
+    fold, as the polynomials are), and keeps the smallest; the plain polynomial on ties
+    and when a fold would leave fewer points than its coefficients (no choice can be
+    made on the same folds), and the Gaussian process only where every fold keeps at
+    least three distinct points.
+    """
+    from uq_surrogates.quadratic import QuadraticResponseSurface
+
+    if choice != "auto":
+        return choice
+    n_coef = comb(X.shape[1] + degree, degree)
+    if len(y) - 1 < n_coef:  # every fold must still determine the polynomial
+        return "quadratic"
+    names = ["quadratic", "square"]
+    if len(np.unique(X, axis=0)) - 1 >= 3:
+        names.append("gp")
+    errors = {}
+    for name in names:
+        residuals = np.empty(len(y))
+        for i in range(len(y)):
+            keep = np.arange(len(y)) != i
+            if name == "gp":
+                model = region2_gp(X[keep], y[keep])
+            else:
+                model = QuadraticResponseSurface(degree=degree, squared=name == "square")
+                model.fit(X[keep], y[keep], sample_weight=weights[keep])
+            residuals[i] = model.predict(X[i : i + 1])[0] - y[i]
+        errors[name] = float(np.sum(weights * residuals**2))
+    return min(errors, key=lambda name: errors[name])  # first on ties: the quadratic
+
+
 def region2_squared(
     choice: str,
     degree: int,
@@ -201,27 +272,9 @@ def region2_squared(
 ) -> bool:
     """Whether the region-2 polynomial is fitted to ``y |y|``, for ``region2_model = choice``.
 
-    ``"auto"`` compares the leave-one-out rms error (in output units, weighted) of the
-    polynomial in ``y`` and in ``y |y|`` on the region's points and keeps the smaller,
-    the plain one on ties and when a fold would leave fewer points than coefficients.
+    ``"square"``, or ``"auto"`` when :func:`region2_choice` picks the squared polynomial.
     """
-    from uq_surrogates.quadratic import QuadraticResponseSurface
-
-    if choice != "auto":
-        return choice == "square"
-    n_coef = comb(X.shape[1] + degree, degree)
-    if len(y) - 1 < n_coef:  # every fold must still determine the polynomial
-        return False
-    errors = {}
-    for squared in (False, True):
-        residuals = np.empty(len(y))
-        for i in range(len(y)):
-            keep = np.arange(len(y)) != i
-            model = QuadraticResponseSurface(degree=degree, squared=squared)
-            model.fit(X[keep], y[keep], sample_weight=weights[keep])
-            residuals[i] = model.predict(X[i : i + 1])[0] - y[i]
-        errors[squared] = float(np.sum(weights * residuals**2))
-    return errors[True] < errors[False]
+    return region2_choice(choice, degree, X, y, weights) == "square"
 
 
 class ExtrapolationObjective:
