@@ -364,6 +364,82 @@ def tolerances(fid: str, states: int, n_each: int) -> None:
               + f" per realization (load {os.getloadavg()[0]:.1f})", flush=True)  # fmt: skip
 
 
+#: (label, omega_dt_max, subiteration_tol, max_subiterations) of the step-bound study:
+#: the reference bound 0.25, the default 0.5 and larger ones up to the model's 0.7, each
+#: with the default tolerance, 1e-4 and one fixed corrector pass.
+BOUNDS = tuple((f"{w:g} / {name}", w, tol, cap) for w in (0.25, 0.5, 0.6, 0.7)
+               for name, tol, cap in (TOLERANCES[2], TOLERANCES[4], TOLERANCES[6]))  # fmt: skip
+
+
+def step_bound(fid: str, states: int, n_each: int) -> None:
+    """rms_tip's change and the cost against the structural step bound ``omega_dt_max``
+    and the corrector passes, over the studies' speeds and thicknesses (version 2, rom,
+    2 s): per speed ``n_each`` plates of the studies' N(1.6, 0.08) mm and the two at
+    +-3 sigma, against the bound 0.25 at 1e-6 and against the default."""
+    rng = np.random.default_rng(5)
+    h = np.concatenate([rng.normal(0.0016, 8e-5, n_each), [0.00136, 0.00184]])
+    inp = {"thickness": np.tile(h, len(SPEEDS)), "velocity": np.repeat(SPEEDS, h.size)}
+    loop_kernel.VERSION = 2
+    coupled.DEFAULT_LOOP = "compiled"
+    m0 = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states)
+    b0 = m0.prepare_inputs(inp)
+    wdt = (np.max(m0.structure.omega) * m0.plate.scale(b0["thickness"], b0["youngs_modulus"])
+           * m0.vlm.step_length / b0["velocity"])  # fmt: skip
+    print(f"\nomega_max s dt per speed (min-max over the plates, {fid} fidelity):",
+          ", ".join(f"{u:.0f} m/s {wdt[inp['velocity'] == u].min():.2f}-"
+                    f"{wdt[inp['velocity'] == u].max():.2f}" for u in SPEEDS))  # fmt: skip
+    got = {}
+    for name, w, tol, cap in BOUNDS:
+        m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, omega_dt_max=w,
+                           subiteration_tol=tol, max_subiterations=cap)  # fmt: skip
+        batch = m.prepare_inputs(inp)
+        m.march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
+        c = time.process_time()
+        r = m.march(batch)
+        cpu = time.process_time() - c
+        struct_steps = float((r.n_steps * r.substeps).sum())
+        got[name] = (r, cpu, r.corrector_passes.sum() / struct_steps,
+                     struct_steps / float(r.n_steps.sum()))  # fmt: skip
+    ref = got[BOUNDS[0][0]][0].rms_tip
+    dft = got[BOUNDS[3][0]][0].rms_tip
+    print(
+        f"\nStructural step bound, {fid} fidelity, rom, {h.size} plates per speed x 2 s "
+        f"(load {os.getloadavg()[0]:.1f}): largest relative change of rms_tip against "
+        f"{BOUNDS[0][0]} (against the default 0.5 / 1e-6)\n\n| omega_dt_max / corrector "
+        "| substeps / step | passes / substep | CPU (ms / realization) | "
+        + " | ".join(f"{u:.0f} m/s" for u in SPEEDS)
+        + " |\n|"
+        + "---|" * (4 + len(SPEEDS))
+    )
+    for name, *_ in BOUNDS:
+        r, cpu, ps, ns = got[name]
+        cells = []
+        for u in SPEEDS:
+            k = inp["velocity"] == u
+            d1 = np.max(np.abs(r.rms_tip[k] - ref[k]) / np.abs(ref[k]))
+            d2 = np.max(np.abs(r.rms_tip[k] - dft[k]) / np.abs(dft[k]))
+            cells.append(f"{d1:.1e} ({d2:.1e})")
+        bad = f" ({len(r.failures)} failed)" if r.failures else ""
+        print(f"| {name}{bad} | {ns:.2f} | {ps:.2f} | {cpu / len(ref) * 1e3:.2f} | "
+              + " | ".join(cells) + " |", flush=True)  # fmt: skip
+    print("\nmean rms_tip per speed (reference):",
+          ", ".join(f"{np.mean(ref[inp['velocity'] == u]):.3g}" for u in SPEEDS))  # fmt: skip
+    pick = [BOUNDS[3], BOUNDS[9], BOUNDS[10], BOUNDS[11], BOUNDS[5]]
+    print("\nAt 27 m/s, batch 64 (mixed plates), five variants in turn, twice, best of each:")
+    best: dict[str, float] = {}
+    for _ in range(2):
+        for name, w, tol, cap in pick:
+            m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, omega_dt_max=w,
+                               subiteration_tol=tol, max_subiterations=cap)  # fmt: skip
+            cpu_cost(m, "compiled", 2, 1)
+            c, _ = cpu_cost(m, "compiled", 64, 2, seed=64)
+            best[name] = min(best.get(name, math.inf), c / 64 * 1e3)
+    print("| variant | ms / realization | core-minutes for 25 000 x 2 s |\n|---|---|---|")
+    for k, v in best.items():
+        print(f"| {k} | {v:.2f} | {v * 25000 / 6e4:.2f} |", flush=True)
+    print(f"(load {os.getloadavg()[0]:.1f})")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--fidelity", choices=["paper", "high", "both"], default="both")
@@ -373,6 +449,13 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=1, help="threads of the study (default 1)")
     ap.add_argument("--tolerances", type=int, metavar="N", default=0,
                     help="also the pass study: N realizations per speed (rom)")  # fmt: skip
+    ap.add_argument(
+        "--step-bound",
+        type=int,
+        metavar="N",
+        default=0,
+        help="also the omega_dt_max study: N plates per speed and +-3 sigma",
+    )
     ap.add_argument("--no-table", action="store_true", help="skip the tables and profiles")
     args = ap.parse_args()
     mach = machine()
@@ -386,6 +469,8 @@ def main() -> None:
             profile(fid, got, mach)
         if args.tolerances:
             tolerances(fid, args.states, args.tolerances)
+        if args.step_bound:
+            step_bound(fid, args.states, args.step_bound)
     if args.study:
         study(args.states, 5000, args.threads)
     print(f"\nload average at end: {os.getloadavg()}")

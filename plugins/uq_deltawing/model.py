@@ -81,6 +81,9 @@ MAX_PANELS = 200
 MAX_MODES = 100
 MAX_MESH = 200
 MAX_DT_FACTOR = 10.0
+#: Largest ``omega_dt_max``: Hamming's method (iterated corrector) is unstable beyond
+#: about 0.75 on the imaginary axis; 0.7 keeps a margin.
+MAX_OMEGA_DT = 0.7
 
 #: Aerodynamics of the model: the exact vortex-lattice recursion, or its balanced
 #: reduction (:mod:`uq_deltawing.rom`, ``docs/rom.md``).
@@ -127,6 +130,12 @@ class DeltaWingModel(Model):
         ``sim_time`` cannot run for days.
     subiteration_tol, max_subiterations
         Fluid-structure subiteration: relative change of the generalized forces, cap.
+    omega_dt_max
+        Largest ``omega_max s dt`` of one structural step, in (0, 0.7]: a sample whose
+        aerodynamic step exceeds it takes ``ceil(omega_max s dt / omega_dt_max)``
+        structural substeps per aerodynamic step (Hamming's method is unstable beyond
+        about 0.75 on the imaginary axis); default 0.5. Larger takes fewer substeps at
+        high fidelity (``docs/performance.md``); the flutter analysis does not use it.
     initial_disturbance
         Initial tip deflection over h, in the first mode shape (at rest otherwise).
     compute_flutter
@@ -217,6 +226,7 @@ class DeltaWingModel(Model):
         max_steps: int = DEFAULT_MAX_STEPS,
         subiteration_tol: float = 1e-6,
         max_subiterations: int = 10,
+        omega_dt_max: float = coupled.OMEGA_DT_MAX,
         initial_disturbance: float = 0.1,
         compute_flutter: bool = False,
         record_history: bool = False,
@@ -263,6 +273,9 @@ class DeltaWingModel(Model):
         self.subiteration_tol = as_float(subiteration_tol, o + "subiteration_tol")
         self.max_subiterations = as_int(
             max_subiterations, o + "max_subiterations", low=1, high=1000
+        )
+        self.omega_dt_max = as_float(
+            omega_dt_max, o + "omega_dt_max", low=0.0, high=MAX_OMEGA_DT, low_open=True
         )
         self.initial_disturbance = as_float(initial_disturbance, o + "initial_disturbance")
         self.compute_flutter = as_bool(compute_flutter, o + "compute_flutter")
@@ -369,6 +382,8 @@ class DeltaWingModel(Model):
             opts.pop("rom_states")
         if self.time_scheme == "paper":
             opts.pop("time_scheme")
+        if self.omega_dt_max == coupled.OMEGA_DT_MAX:
+            opts.pop("omega_dt_max")
         return opts
 
     @property
@@ -525,6 +540,7 @@ class DeltaWingModel(Model):
             q0=q0,
             subiteration_tol=self.subiteration_tol,
             max_subiterations=self.max_subiterations,
+            omega_dt_max=self.omega_dt_max,
             record=record,
             threads=threads_from_env(),
             kernel=self.kernel,

@@ -1,0 +1,59 @@
+"""The structural step bound ``omega_dt_max`` as a model option (coarse lattice, fast)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from uq_deltawing import coupled
+from uq_deltawing.model import MAX_OMEGA_DT, DeltaWingModel
+
+from uqcore.cli import app
+from uqcore.errors import UQInputError
+
+#: 5 x 5 rings: dt is twice the paper's, so at 12 m/s omega_max s dt is about 1.2 (3
+#: substeps at the default 0.5, 2 at 0.7) and at 20 m/s about 0.8 (2 at either).
+COARSE = dict(n_chordwise=5, n_spanwise=5, sim_time=0.3, initial_disturbance=0.5)
+
+
+@pytest.mark.parametrize("bad", [0.0, -0.1, 0.71, 1.0, float("inf"), float("nan"), "0.5x"])
+def test_bad_bound_is_a_one_line_error(bad):
+    with pytest.raises(UQInputError, match="options.omega_dt_max") as err:
+        DeltaWingModel(omega_dt_max=bad)
+    assert "\n" not in str(err.value)
+
+
+def test_bad_bound_exits_2_on_the_command_line():
+    from typer.testing import CliRunner
+
+    res = CliRunner().invoke(app, ["eval", "delta-wing", "--option", "omega_dt_max=0.9"])
+    assert res.exit_code == 2
+    assert "omega_dt_max" in res.output and "0.7" in res.output
+
+
+def test_default_keeps_the_stored_keys():
+    """The default leaves the option out of the result options, so evaluations stored
+    before it existed keep their cache keys; any other value is a different model."""
+    assert coupled.OMEGA_DT_MAX == 0.5 and MAX_OMEGA_DT == 0.7
+    default = DeltaWingModel()
+    assert "omega_dt_max" not in default.result_options()
+    assert DeltaWingModel(omega_dt_max=0.5).cache_key() == default.cache_key()
+    assert DeltaWingModel(omega_dt_max=0.6).cache_key() != default.cache_key()
+    assert DeltaWingModel(**DeltaWingModel(omega_dt_max=0.6).get_options()).omega_dt_max == 0.6
+
+
+def test_larger_bound_takes_fewer_substeps():
+    """0.7 against the default: fewer substeps at 12 m/s, the same count and so the same
+    bits at 20 m/s; at 12 m/s the change of rms_tip is a time-step error, small against
+    the default's own one (the bound 0.25 as the reference)."""
+    got = {}
+    for w in (0.25, 0.5, 0.7):
+        model = DeltaWingModel(**COARSE, omega_dt_max=w)
+        got[w] = model.march(model.prepare_inputs({"velocity": np.array([12.0, 20.0])}))
+    assert got[0.5].substeps.tolist() == [3, 2]
+    assert got[0.7].substeps.tolist() == [2, 2]
+    assert got[0.25].substeps.tolist() == [6, 4]
+    assert got[0.7].rms_tip[1] == got[0.5].rms_tip[1]
+    assert got[0.7].rms_tip[0] != got[0.5].rms_tip[0]
+    ref = got[0.25].rms_tip[0]
+    assert abs(got[0.5].rms_tip[0] - ref) < 0.01 * ref
+    assert abs(got[0.7].rms_tip[0] - ref) < 0.02 * ref
