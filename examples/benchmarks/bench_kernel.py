@@ -371,11 +371,15 @@ BOUNDS = tuple((f"{w:g} / {name}", w, tol, cap) for w in (0.25, 0.5, 0.6, 0.7)
                for name, tol, cap in (TOLERANCES[2], TOLERANCES[4], TOLERANCES[6]))  # fmt: skip
 
 
-def step_bound(fid: str, states: int, n_each: int) -> None:
+def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
     """rms_tip's change and the cost against the structural step bound ``omega_dt_max``
     and the corrector passes, over the studies' speeds and thicknesses (version 2, rom,
     2 s): per speed ``n_each`` plates of the studies' N(1.6, 0.08) mm and the two at
-    +-3 sigma, against the bound 0.25 at 1e-6 and against the default."""
+    +-3 sigma, against the bound 0.25 at 1e-6 and against the default. ``load``:
+    ``coupled.SUBSTEP_LOAD``; ``"linear"`` runs the scalar kernel (its only one) and
+    skips the timings."""
+    coupled.SUBSTEP_LOAD = load
+    kern = "scalar" if load == "linear" else "simd"
     rng = np.random.default_rng(5)
     h = np.concatenate([rng.normal(0.0016, 8e-5, n_each), [0.00136, 0.00184]])
     inp = {"thickness": np.tile(h, len(SPEEDS)), "velocity": np.repeat(SPEEDS, h.size)}
@@ -391,19 +395,20 @@ def step_bound(fid: str, states: int, n_each: int) -> None:
     got = {}
     for name, w, tol, cap in BOUNDS:
         m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, omega_dt_max=w,
-                           subiteration_tol=tol, max_subiterations=cap)  # fmt: skip
+                           subiteration_tol=tol, max_subiterations=cap, kernel=kern)  # fmt: skip
         batch = m.prepare_inputs(inp)
         m.march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
         c = time.process_time()
         r = m.march(batch)
         cpu = time.process_time() - c
         struct_steps = float((r.n_steps * r.substeps).sum())
-        got[name] = (r, cpu, r.corrector_passes.sum() / struct_steps,
+        cp = r.corrector_passes  # (the scalar kernel does not count them)
+        got[name] = (r, cpu, math.nan if cp is None else cp.sum() / struct_steps,
                      struct_steps / float(r.n_steps.sum()))  # fmt: skip
     ref = got[BOUNDS[0][0]][0].rms_tip
     dft = got[BOUNDS[3][0]][0].rms_tip
     print(
-        f"\nStructural step bound, {fid} fidelity, rom, {h.size} plates per speed x 2 s "
+        f"\nStructural step bound, {fid} fidelity, rom, load {load!r} ({kern}), {h.size} plates per speed x 2 s "
         f"(load {os.getloadavg()[0]:.1f}): largest relative change of rms_tip against "
         f"{BOUNDS[0][0]} (against the default 0.5 / 1e-6)\n\n| omega_dt_max / corrector "
         "| substeps / step | passes / substep | CPU (ms / realization) | "
@@ -424,6 +429,9 @@ def step_bound(fid: str, states: int, n_each: int) -> None:
               + " | ".join(cells) + " |", flush=True)  # fmt: skip
     print("\nmean rms_tip per speed (reference):",
           ", ".join(f"{np.mean(ref[inp['velocity'] == u]):.3g}" for u in SPEEDS))  # fmt: skip
+    if load == "linear":
+        coupled.SUBSTEP_LOAD = "hold"
+        return
     pick = [BOUNDS[3], BOUNDS[9], BOUNDS[10], BOUNDS[11], BOUNDS[5]]
     print("\nAt 27 m/s, batch 64 (mixed plates), five variants in turn, twice, best of each:")
     best: dict[str, float] = {}
@@ -456,6 +464,12 @@ def main() -> None:
         default=0,
         help="also the omega_dt_max study: N plates per speed and +-3 sigma",
     )
+    ap.add_argument(
+        "--substep-load",
+        choices=["hold", "linear"],
+        default="hold",
+        help="coupled.SUBSTEP_LOAD of the step-bound study (linear: scalar)",
+    )
     ap.add_argument("--no-table", action="store_true", help="skip the tables and profiles")
     args = ap.parse_args()
     mach = machine()
@@ -470,7 +484,7 @@ def main() -> None:
         if args.tolerances:
             tolerances(fid, args.states, args.tolerances)
         if args.step_bound:
-            step_bound(fid, args.states, args.step_bound)
+            step_bound(fid, args.states, args.step_bound, args.substep_load)
     if args.study:
         study(args.states, 5000, args.threads)
     print(f"\nload average at end: {os.getloadavg()}")

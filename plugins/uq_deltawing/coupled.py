@@ -93,6 +93,13 @@ def _blas_threads(n: int | None) -> Iterator[None]:
 #: about 0.75 on the imaginary axis, numerical damping ~1e-3 per cycle at 0.5).
 OMEGA_DT_MAX = 0.5
 
+#: The wake part of the load over an aerodynamic step's structural substeps: ``"hold"``
+#: (the default; every substep with the load of the step's end) or ``"linear"``
+#: (interpolated from the step's start to its end; one substep gives the same bits).
+#: ``"linear"`` is implemented in the scalar kernel only, as the reference of a change
+#: measured in docs/performance.md (the substep count then hardly moves ``rms_tip``).
+SUBSTEP_LOAD = "hold"
+
 #: |qb| (deflection over thickness) beyond which a sample is declared diverged. The von
 #: Karman plate is meaningless long before (w = 1000 h).
 DIVERGENCE_LIMIT = 1.0e3
@@ -176,6 +183,8 @@ def _time_loop(
     call. ``state`` is the kernel's ``(zh, fh, p_prev, c_prev)``; returns the largest
     number of subiterations used."""
     step = simd_kernel.step if kernel == "simd" else scalar_kernel.step
+    r = cpl.D.shape[0]
+    yprev = np.zeros((smp.dt.shape[0] if SUBSTEP_LOAD == "linear" else 0, r))
     n_tiles = smp.dt.shape[0] // TILE
     P = np.zeros((n_tiles, sa.MT.shape[0], TILE))
     new = np.zeros((n_tiles, sa.p_new, TILE))
@@ -190,7 +199,10 @@ def _time_loop(
         nb = int(running[-1]) + 1
         nt = -(-nb // TILE)
         sa.product(nt, P)
-        max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win))
+        if kernel == "simd":
+            max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win))
+        else:
+            max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win, yprev))
         sa.commit(new, nt)
         nf = int(np.count_nonzero(win.failed[:nb]))
         if nf != n_failed:  # rare: clear the aerodynamic history of newly failed samples
@@ -343,6 +355,11 @@ def march(
     )  # fmt: skip
     if kw["loop"] not in LOOPS:
         raise UQInputError("loop", f"unknown time loop {loop!r}", f"use one of {', '.join(LOOPS)}")
+    if SUBSTEP_LOAD == "linear" and kernel != "scalar":
+        raise UQInputError(
+            "SUBSTEP_LOAD", "'linear' is implemented in the scalar kernel only",
+            "use kernel = 'scalar' or SUBSTEP_LOAD = 'hold'",
+        )  # fmt: skip
     if kernel not in KERNELS:
         raise UQInputError(
             "options.kernel", f"unknown kernel {kernel!r}", f"use one of {', '.join(KERNELS)}"

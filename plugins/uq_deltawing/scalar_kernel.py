@@ -44,7 +44,7 @@ def _deriv(z, yfree, Dm, alpha, h, hU, g, kl, cl, s2, tri, coef, u, out_f, out_f
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
-def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
+def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win, yprev):
     """Advance samples 0..nb-1 from aerodynamic step k to k+1.
 
     ``P`` (n_tiles, p_new + r, TILE): the wake product of step k; ``new_out`` (same
@@ -52,6 +52,13 @@ def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
     ``p_prev``, ``c_prev`` (b, 2n): the structural state; ``smp``, ``cpl``, ``win``: see
     :mod:`uq_deltawing.kernel_common`. Sample b takes ``nsub[b]`` structural substeps of
     ``dt[b] / nsub[b]``. Returns the largest number of subiterations used.
+
+    ``yprev`` (b, r): the wake part of each sample's load at step k (zero at step 0),
+    or shape (0, r) for the default scheme, every substep with the load of step k + 1.
+    When given, substep j of S takes the load interpolated linearly to its end,
+    ``yprev + (j / S)(y_{k+1} - yprev)`` (the last one exactly ``y_{k+1}``, so one
+    substep gives the same bits; the RK4 starter's stages take the substep's end value),
+    and ``yprev`` is then updated to ``y_{k+1}``.
     """
     Bn, Cy, Cu, Dm = cpl.Bn, cpl.Cy, cpl.Cu, cpl.D
     alpha, tri, coef = cpl.alpha, cpl.tri, cpl.coef
@@ -64,6 +71,8 @@ def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
     pn = Bn.shape[0]
     u = np.empty(m)
     yfree = np.empty(r)
+    yint = np.empty(r)
+    interp = yprev.shape[0] > 0
     newv = np.empty(pn)
     f = np.empty(n2)
     force = np.empty(n)
@@ -105,7 +114,15 @@ def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
         hb = smp.dt[b] / S
         hb_h, hb_hU, hb_g = h[b], hU[b], g[b]
         klb, clb, s2b = smp.kl[:, b], smp.cl[:, b], smp.s2[b]
+        yl = yfree
         for js in range(j0, j0 + S):
+            if interp and js < j0 + S - 1:
+                w = (js - j0 + 1) / S
+                for o in range(r):
+                    yint[o] = yprev[b, o] + w * (yfree[o] - yprev[b, o])
+                yl = yint
+            else:
+                yl = yfree
             i0 = js % 4
             i1 = (js - 1) % 4
             i2 = (js - 2) % 4
@@ -115,19 +132,13 @@ def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
                 # RK4 starter
                 for i in range(n2):
                     zs[i] = zh[i0, b, i] + 0.5 * hb * fh[i0, b, i]
-                _deriv(
-                    zs, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, k1, force
-                )
+                _deriv(zs, yl, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, k1, force)
                 for i in range(n2):
                     zs[i] = zh[i0, b, i] + 0.5 * hb * k1[i]
-                _deriv(
-                    zs, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, k2, force
-                )
+                _deriv(zs, yl, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, k2, force)
                 for i in range(n2):
                     zs[i] = zh[i0, b, i] + hb * k2[i]
-                _deriv(
-                    zs, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, k3, force
-                )
+                _deriv(zs, yl, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, k3, force)
                 for i in range(n2):
                     zc[i] = zh[i0, b, i] + (hb / 6.0) * (
                         fh[i0, b, i] + 2.0 * k1[i] + 2.0 * k2[i] + k3[i]
@@ -149,7 +160,7 @@ def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
                         + 3.0 * hb * (2.0 * fh[i0, b, i] - fh[i1, b, i])
                     )
                 _deriv(
-                    zs, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, f,
+                    zs, yl, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, f,
                     force_old,
                 )  # fmt: skip
                 for i in range(n2):
@@ -158,7 +169,7 @@ def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
                 while it < max_sub:
                     it += 1
                     _deriv(
-                        zc, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, f,
+                        zc, yl, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, f,
                         force,
                     )  # fmt: skip
                     change = 0.0
@@ -179,9 +190,12 @@ def step(k, nb, P, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
                     zc[i] = zc[i] + FINAL * (pz[i] - zc[i])
             for i in range(n2):
                 zh[inew, b, i] = zc[i]
-            _deriv(zc, yfree, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, f, force)
+            _deriv(zc, yl, Dm, alpha, hb_h, hb_hU, hb_g, klb, clb, s2b, tri, coef, u, f, force)
             for i in range(n2):
                 fh[inew, b, i] = f[i]
+        if interp:
+            for o in range(r):
+                yprev[b, o] = yfree[o]
         for i in range(n2):
             z_new[i, b] = zc[i]
     diverged = np.empty(nb, dtype=np.bool_)

@@ -57,3 +57,39 @@ def test_larger_bound_takes_fewer_substeps():
     ref = got[0.25].rms_tip[0]
     assert abs(got[0.5].rms_tip[0] - ref) < 0.01 * ref
     assert abs(got[0.7].rms_tip[0] - ref) < 0.02 * ref
+
+
+@pytest.fixture()
+def linear_load(monkeypatch):
+    monkeypatch.setattr(coupled, "SUBSTEP_LOAD", "linear")
+
+
+def _scalar(w, velocity):
+    model = DeltaWingModel(**COARSE, omega_dt_max=w, kernel="scalar")
+    return model.march(model.prepare_inputs({"velocity": np.array(velocity)}))
+
+
+def test_linear_substep_load_one_substep_same_bits(linear_load):
+    """With one substep the interpolated load is the step's end load: the same bits."""
+    lin = _scalar(0.5, [40.0])
+    coupled.SUBSTEP_LOAD = "hold"
+    hold = _scalar(0.5, [40.0])
+    assert lin.substeps.tolist() == [1]
+    assert np.array_equal(lin.final_state, hold.final_state)
+    assert np.array_equal(lin.rms_tip, hold.rms_tip)
+
+
+def test_linear_substep_load_hardly_depends_on_the_substeps(linear_load):
+    """The load held at the step's end over the substeps moves rms_tip with their count
+    (a first-order error of the load's timing); interpolated, the count hardly does."""
+    lin = {w: _scalar(w, [12.0, 20.0]).rms_tip for w in (0.125, 0.5)}
+    coupled.SUBSTEP_LOAD = "hold"
+    hold = {w: _scalar(w, [12.0, 20.0]).rms_tip for w in (0.125, 0.5)}
+    d_lin = np.abs(lin[0.5] - lin[0.125]) / lin[0.125]
+    d_hold = np.abs(hold[0.5] - hold[0.125]) / hold[0.125]
+    assert np.all(d_lin < 0.25 * d_hold), (d_lin, d_hold)  # measured 0.02 and 0.22
+
+
+def test_linear_substep_load_is_scalar_only(linear_load):
+    with pytest.raises(UQInputError, match="SUBSTEP_LOAD"):
+        _ = DeltaWingModel(**COARSE).evaluate({"velocity": [20.0]})
