@@ -6,6 +6,9 @@ Run from the repository root::
     python examples/benchmarks/bench_kernel.py --fidelity paper --study
     python examples/benchmarks/bench_kernel.py --fidelity paper --no-table --study --threads 2
     python examples/benchmarks/bench_kernel.py --fidelity high --no-table --tolerances 8
+    python examples/benchmarks/bench_kernel.py --fidelity high --no-table --step-bound 6
+    python examples/benchmarks/bench_kernel.py --fidelity high --no-table --step-bound 6 \
+        --substep-load linear
 
 In one process, the compiled loop with its first structural kernel
 (``loop_kernel.VERSION = 1``: loops over modes and monomials at run time, one pass over
@@ -27,6 +30,10 @@ speed over the studies' speeds, for tolerances from 1e-10 to 1e-4 and one or two
 passes, then three of them side by side at 27 m/s. Above ``struct_kernel.MAX_MODES``
 modes version 2 is version 1's loop with the blocked derivative of
 :mod:`uq_deltawing.cubic_kernel`, which the profile times in its place.
+``--step-bound N``: ``rms_tip``'s change and the cost against ``omega_dt_max`` (0.25 to
+0.7) with three corrector settings, N plates per speed and the two at +-3 sigma;
+``--substep-load linear`` with ``coupled.SUBSTEP_LOAD = "linear"`` (one row more, 0.0625);
+then five variants side by side at 27 m/s.
 """
 
 from __future__ import annotations
@@ -376,10 +383,11 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
     and the corrector passes, over the studies' speeds and thicknesses (version 2, rom,
     2 s): per speed ``n_each`` plates of the studies' N(1.6, 0.08) mm and the two at
     +-3 sigma, against the bound 0.25 at 1e-6 and against the default. ``load``:
-    ``coupled.SUBSTEP_LOAD``; ``"linear"`` runs the scalar kernel (its only one) and
-    skips the timings."""
+    ``coupled.SUBSTEP_LOAD`` of the table (then one row more: the bound 0.125); the
+    timings compare the default (hold) with four linear variants."""
     coupled.SUBSTEP_LOAD = load
-    kern = "scalar" if load == "linear" else "simd"
+    kern = "simd"
+    bounds = BOUNDS + ((("0.0625 / 1e-6 (default)", 0.0625, 1e-6, 10),) if load == "linear" else ())
     rng = np.random.default_rng(5)
     h = np.concatenate([rng.normal(0.0016, 8e-5, n_each), [0.00136, 0.00184]])
     inp = {"thickness": np.tile(h, len(SPEEDS)), "velocity": np.repeat(SPEEDS, h.size)}
@@ -393,7 +401,7 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
           ", ".join(f"{u:.0f} m/s {wdt[inp['velocity'] == u].min():.2f}-"
                     f"{wdt[inp['velocity'] == u].max():.2f}" for u in SPEEDS))  # fmt: skip
     got = {}
-    for name, w, tol, cap in BOUNDS:
+    for name, w, tol, cap in bounds:
         m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, omega_dt_max=w,
                            subiteration_tol=tol, max_subiterations=cap, kernel=kern)  # fmt: skip
         batch = m.prepare_inputs(inp)
@@ -410,38 +418,40 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
     print(
         f"\nStructural step bound, {fid} fidelity, rom, load {load!r} ({kern}), {h.size} plates per speed x 2 s "
         f"(load {os.getloadavg()[0]:.1f}): largest relative change of rms_tip against "
-        f"{BOUNDS[0][0]} (against the default 0.5 / 1e-6)\n\n| omega_dt_max / corrector "
+        f"{BOUNDS[0][0]} (against the default 0.5 / 1e-6) [against 0.25, over the speed's "
+        "mean rms_tip]\n\n| omega_dt_max / corrector "
         "| substeps / step | passes / substep | CPU (ms / realization) | "
         + " | ".join(f"{u:.0f} m/s" for u in SPEEDS)
         + " |\n|"
         + "---|" * (4 + len(SPEEDS))
     )
-    for name, *_ in BOUNDS:
+    for name, *_ in bounds:
         r, cpu, ps, ns = got[name]
         cells = []
         for u in SPEEDS:
             k = inp["velocity"] == u
             d1 = np.max(np.abs(r.rms_tip[k] - ref[k]) / np.abs(ref[k]))
             d2 = np.max(np.abs(r.rms_tip[k] - dft[k]) / np.abs(dft[k]))
-            cells.append(f"{d1:.1e} ({d2:.1e})")
+            d3 = np.max(np.abs(r.rms_tip[k] - ref[k])) / np.mean(np.abs(ref[k]))
+            cells.append(f"{d1:.1e} ({d2:.1e}) [{d3:.1e}]")
         bad = f" ({len(r.failures)} failed)" if r.failures else ""
         print(f"| {name}{bad} | {ns:.2f} | {ps:.2f} | {cpu / len(ref) * 1e3:.2f} | "
               + " | ".join(cells) + " |", flush=True)  # fmt: skip
     print("\nmean rms_tip per speed (reference):",
           ", ".join(f"{np.mean(ref[inp['velocity'] == u]):.3g}" for u in SPEEDS))  # fmt: skip
-    if load == "linear":
-        coupled.SUBSTEP_LOAD = "hold"
-        return
-    pick = [BOUNDS[3], BOUNDS[9], BOUNDS[10], BOUNDS[11], BOUNDS[5]]
+    coupled.SUBSTEP_LOAD = "hold"
+    pick = [("hold",) + BOUNDS[3]] + [("linear",) + BOUNDS[i] for i in (3, 2, 5, 8)]
     print("\nAt 27 m/s, batch 64 (mixed plates), five variants in turn, twice, best of each:")
     best: dict[str, float] = {}
     for _ in range(2):
-        for name, w, tol, cap in pick:
+        for ld, name, w, tol, cap in pick:
+            coupled.SUBSTEP_LOAD = ld
             m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, omega_dt_max=w,
                                subiteration_tol=tol, max_subiterations=cap)  # fmt: skip
             cpu_cost(m, "compiled", 2, 1)
             c, _ = cpu_cost(m, "compiled", 64, 2, seed=64)
-            best[name] = min(best.get(name, math.inf), c / 64 * 1e3)
+            best[f"{ld} {name}"] = min(best.get(f"{ld} {name}", math.inf), c / 64 * 1e3)
+    coupled.SUBSTEP_LOAD = "hold"
     print("| variant | ms / realization | core-minutes for 25 000 x 2 s |\n|---|---|---|")
     for k, v in best.items():
         print(f"| {k} | {v:.2f} | {v * 25000 / 6e4:.2f} |", flush=True)

@@ -96,8 +96,9 @@ OMEGA_DT_MAX = 0.5
 #: The wake part of the load over an aerodynamic step's structural substeps: ``"hold"``
 #: (the default; every substep with the load of the step's end) or ``"linear"``
 #: (interpolated from the step's start to its end; one substep gives the same bits).
-#: ``"linear"`` is implemented in the scalar kernel only, as the reference of a change
-#: measured in docs/performance.md (the substep count then hardly moves ``rms_tip``).
+#: ``"linear"`` runs in the scalar kernel and the compiled loop (not in the SIMD kernel's
+#: Python step loop); with it the substep count hardly moves ``rms_tip``
+#: (docs/performance.md). An experiment switch, not yet a model option.
 SUBSTEP_LOAD = "hold"
 
 #: |qb| (deflection over thickness) beyond which a sample is declared diverged. The von
@@ -242,10 +243,12 @@ def _compiled_loop(sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win:
     MT = np.ascontiguousarray(np.block([[M_new, sa.Bn], [M_y + sa.Cy @ M_new, u_y]]))
     zh, fh = state[0], state[1]
     stats = np.zeros(4, dtype=np.int64)
+    lin = SUBSTEP_LOAD == "linear"
+    args = (MT, pn, n_blk, zh[0], fh[0], smp, cpl, win)
     if loop_kernel.VERSION == 1:
-        used = loop_kernel.march_chunk(MT, pn, n_blk, zh[0], fh[0], smp, cpl, win, False, stats)
+        used = loop_kernel.march_chunk(*args, False, stats, lin)
     else:
-        used = loop_kernel.march_chunk2(MT, pn, n_blk, zh[0], fh[0], smp, cpl, win, stats)
+        used = loop_kernel.march_chunk2(*args, stats, lin)
     loop_kernel.STATS += stats
     return int(used)
 
@@ -355,10 +358,10 @@ def march(
     )  # fmt: skip
     if kw["loop"] not in LOOPS:
         raise UQInputError("loop", f"unknown time loop {loop!r}", f"use one of {', '.join(LOOPS)}")
-    if SUBSTEP_LOAD == "linear" and kernel != "scalar":
+    if SUBSTEP_LOAD == "linear" and kernel == "simd" and kw["loop"] == "python":
         raise UQInputError(
-            "SUBSTEP_LOAD", "'linear' is implemented in the scalar kernel only",
-            "use kernel = 'scalar' or SUBSTEP_LOAD = 'hold'",
+            "SUBSTEP_LOAD", "'linear' is not implemented in the Python step loop",
+            "use loop = 'compiled' (the default), kernel = 'scalar' or SUBSTEP_LOAD = 'hold'",
         )  # fmt: skip
     if kernel not in KERNELS:
         raise UQInputError(

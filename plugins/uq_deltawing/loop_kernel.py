@@ -264,7 +264,7 @@ def _dv(z, f0, Dq, Dv, gh, ghU, kl, cl, s2, tri, coef, f, force, tmp, W, bk):
     ``bk`` (:func:`blocked_work`) holds its plan (more modes than
     :data:`uq_deltawing.struct_kernel.MAX_MODES`, version 2), :func:`_deriv` where it is
     empty (version 1)."""
-    C, pi, ti, lj, Pw, Fw, _ = bk
+    C, pi, ti, lj, Pw, Fw = bk[0], bk[1], bk[2], bk[3], bk[4], bk[5]
     if lj > 0:
         ck.deriv(z, f0, gh, ghU, kl, cl, s2, C, pi, ti, lj, Pw, Fw, f, force, W)
     else:
@@ -279,7 +279,8 @@ def _shift(dst, src, act, W):
             dst[i, b] = src[i, b] if act[b] else dst[i, b]
 
 
-def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False, stats=None):  # noqa: ANN001, E501
+def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False, stats=None,  # noqa: ANN001, E501
+                linear=False):  # fmt: skip
     """March every sample of a chunk to its last step; returns the most subiterations used.
 
     ``MT`` (pn + r, n_blk pn + m): the step's whole aerodynamic product (see
@@ -292,13 +293,17 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False, sta
     (version 2 above :data:`~uq_deltawing.struct_kernel.MAX_MODES` modes) instead of
     :func:`_deriv` (version 1), and a one-block history's product as one padded run
     (:func:`product1`, as :func:`march_chunk2`). ``stats`` (4,) int64, if given,
-    accumulates the lane counts of :data:`STATS`.
+    accumulates the lane counts of :data:`STATS`. ``linear``: the wake part of the load
+    interpolated linearly over an aerodynamic step's structural substeps
+    (``coupled.SUBSTEP_LOAD = "linear"``; one substep gives the same bits).
     """
     if stats is None:
         stats = np.zeros(4, dtype=np.int64)
-    bk = (*_NO_BLOCK, stats)
+    r = cpl.D.shape[0]
+    g0 = (np.zeros((r if linear else 0, TILE)), np.zeros((r if linear else 0, TILE)))
+    bk = (*_NO_BLOCK, stats, *g0)
     if blocked:
-        bk = (*blocked_work(cpl, smp.kl.shape[0]), stats)
+        bk = (*blocked_work(cpl, smp.kl.shape[0]), stats, *g0)
         if n_blk == 1:  # one contiguous run, padded, as in march_chunk2: see product1
             J = MT.shape[1]
             MT = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, -(-J // PAD) * PAD - J))))
@@ -471,6 +476,8 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
     act, ham, first, done, diverged = workb
     NS, NP = worki
     stats = bk[6]
+    G0P, G0E = bk[7], bk[8]  # the load at step k and at k + 1 (linear), else empty
+    lin = G0P.shape[0] > 0
     used = 0
     for lo in range(0, b_all, T):
         nl = 0  # live samples of the tile: a prefix (most steps first)
@@ -510,6 +517,10 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                 PP[i, l] = 0.0
                 CP[i, l] = 0.0
                 zn[i, l] = 0.0
+        if lin:  # the load at step 0: an empty wake, the steady angle of attack
+            for o in range(r):
+                for l in range(W):
+                    G0P[o, l] = GG[l] * (Dm[o, 0] * alpha)
         pos = n_blk - 1  # the window is blocks pos + 1 .. pos + n_blk
         for k in range(smp.n_steps[lo]):
             smax = 0
@@ -534,8 +545,18 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
             for o in range(r):
                 for l in range(W):
                     G0[o, l] = GG[l] * P[pn + o, l]
+                    if lin:
+                        G0E[o, l] = G0[o, l]
             # -- structure: nsub substeps with the load of step k + 1 (as simd_kernel.step)
             for sub in range(smax):
+                if lin:  # interpolated to the substep's end; the last one exactly k + 1
+                    for o in range(r):
+                        for l in range(W):
+                            if sub + 1 < NS[l]:
+                                w = (sub + 1) / NS[l]
+                                G0[o, l] = G0P[o, l] + w * (G0E[o, l] - G0P[o, l])
+                            else:
+                                G0[o, l] = G0E[o, l]
                 n_rk = 0
                 n_ham = 0
                 for b in range(W):
@@ -641,6 +662,11 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                 _shift(F2, F1, act, W)
                 _shift(F1, F0, act, W)
                 _shift(F0, f, act, W)
+            if lin:
+                for o in range(r):
+                    for l in range(W):
+                        G0P[o, l] = G0E[o, l]
+                        G0[o, l] = G0E[o, l]
             # -- guard, window statistics, saturation (at the aerodynamic step)
             end_of_tile(k, lo, nl, Z0, smp, cpl, win, diverged)
             # -- commit the new history entry (twice: the window stays contiguous)
@@ -671,15 +697,17 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
     return used
 
 
-def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats):  # noqa: ANN001
+def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=False):  # noqa: ANN001
     """:func:`march_chunk` with the structural substep generated for the mode count
     (:mod:`uq_deltawing.struct_kernel`; up to :data:`~uq_deltawing.struct_kernel.MAX_MODES`
     modes, :func:`march_chunk` above that): allocates the tile state (one flat array, see
     :func:`uq_deltawing.struct_kernel.layout`) and runs :func:`_march2`; ``stats`` (4,)
-    int64 accumulates the lane counts of the profile (:data:`STATS`)."""
+    int64 accumulates the lane counts of the profile (:data:`STATS`). ``linear``
+    (:func:`march_chunk`) runs :func:`march_chunk`, blocked above ``MAX_MODES``."""
     n = smp.kl.shape[0]
-    if n > sk.MAX_MODES:  # the generated code would take minutes to compile
-        return march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, True, stats)
+    if n > sk.MAX_MODES or linear:  # the generated code would take minutes to compile
+        blocked = n > sk.MAX_MODES
+        return march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked, stats, linear)
     T = TILE
     lay = sk.layout(n)
     S = np.zeros(lay["rows"] * T)

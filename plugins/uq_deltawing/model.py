@@ -134,8 +134,9 @@ class DeltaWingModel(Model):
         Largest ``omega_max s dt`` of one structural step, in (0, 0.7]: a sample whose
         aerodynamic step exceeds it takes ``ceil(omega_max s dt / omega_dt_max)``
         structural substeps per aerodynamic step (Hamming's method is unstable beyond
-        about 0.75 on the imaginary axis); default 0.5. Larger takes fewer substeps at
-        high fidelity (``docs/performance.md``); the flutter analysis does not use it.
+        about 0.75 on the imaginary axis); default 0.5. The substeps hold the load of
+        the step's end, so ``rms_tip`` moves with their count (``docs/performance.md``);
+        the flutter analysis does not use it.
     initial_disturbance
         Initial tip deflection over h, in the first mode shape (at rest otherwise).
     compute_flutter

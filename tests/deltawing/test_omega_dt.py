@@ -90,6 +90,22 @@ def test_linear_substep_load_hardly_depends_on_the_substeps(linear_load):
     assert np.all(d_lin < 0.25 * d_hold), (d_lin, d_hold)  # measured 0.02 and 0.22
 
 
-def test_linear_substep_load_is_scalar_only(linear_load):
+def test_linear_substep_load_compiled_agrees_with_scalar(linear_load):
+    """The compiled loop's interpolated load is the scalar kernel's, to round-off."""
+    sc = _scalar(0.5, [12.0, 20.0])
+    model = DeltaWingModel(**COARSE, omega_dt_max=0.5)
+    cl = model.march(model.prepare_inputs({"velocity": np.array([12.0, 20.0])}))
+    coupled.SUBSTEP_LOAD = "hold"
+    hold = model.march(model.prepare_inputs({"velocity": np.array([12.0, 20.0])}))
+    assert cl.substeps.tolist() == [3, 2]
+    np.testing.assert_allclose(cl.rms_tip, sc.rms_tip, rtol=1e-10)
+    assert np.all(np.abs(cl.rms_tip - hold.rms_tip) > 1e-4 * hold.rms_tip)
+
+
+def test_linear_substep_load_not_in_the_python_loop(linear_load):
+    model = DeltaWingModel(**COARSE)
     with pytest.raises(UQInputError, match="SUBSTEP_LOAD"):
-        _ = DeltaWingModel(**COARSE).evaluate({"velocity": [20.0]})
+        coupled.march(
+            model.structure, model.aero, scale=[1.0], thickness=[0.0016], velocity=[20.0],
+            force_factor=[1.0], step_length=0.01, sim_time=0.01, loop="python",
+        )  # fmt: skip
