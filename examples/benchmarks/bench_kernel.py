@@ -32,7 +32,8 @@ modes version 2 is version 1's loop with the blocked derivative of
 :mod:`uq_deltawing.cubic_kernel`, which the profile times in its place.
 ``--step-bound N``: ``rms_tip``'s change and the cost against ``omega_dt_max`` (0.25 to
 0.7) with three corrector settings, N plates per speed and the two at +-3 sigma;
-``--substep-load linear`` with ``coupled.SUBSTEP_LOAD = "linear"`` (one row more, 0.0625);
+``--substep-load linear`` with the model option ``substep_load = "linear"`` (one row
+more, 0.0625);
 then five variants side by side at 27 m/s.
 """
 
@@ -383,9 +384,8 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
     and the corrector passes, over the studies' speeds and thicknesses (version 2, rom,
     2 s): per speed ``n_each`` plates of the studies' N(1.6, 0.08) mm and the two at
     +-3 sigma, against the bound 0.25 at 1e-6 and against the default. ``load``:
-    ``coupled.SUBSTEP_LOAD`` of the table (then one row more: the bound 0.125); the
-    timings compare the default (hold) with four linear variants."""
-    coupled.SUBSTEP_LOAD = load
+    the model option ``substep_load`` of the table (then one row more: the bound
+    0.0625); the timings compare the default (hold) with four linear variants."""
     kern = "simd"
     bounds = BOUNDS + ((("0.0625 / 1e-6 (default)", 0.0625, 1e-6, 10),) if load == "linear" else ())
     rng = np.random.default_rng(5)
@@ -403,7 +403,8 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
     got = {}
     for name, w, tol, cap in bounds:
         m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, omega_dt_max=w,
-                           subiteration_tol=tol, max_subiterations=cap, kernel=kern)  # fmt: skip
+                           subiteration_tol=tol, max_subiterations=cap, kernel=kern,
+                           substep_load=load)  # fmt: skip
         batch = m.prepare_inputs(inp)
         m.march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
         c = time.process_time()
@@ -439,19 +440,17 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
               + " | ".join(cells) + " |", flush=True)  # fmt: skip
     print("\nmean rms_tip per speed (reference):",
           ", ".join(f"{np.mean(ref[inp['velocity'] == u]):.3g}" for u in SPEEDS))  # fmt: skip
-    coupled.SUBSTEP_LOAD = "hold"
     pick = [("hold",) + BOUNDS[3]] + [("linear",) + BOUNDS[i] for i in (3, 2, 5, 8)]
     print("\nAt 27 m/s, batch 64 (mixed plates), five variants in turn, twice, best of each:")
     best: dict[str, float] = {}
     for _ in range(2):
         for ld, name, w, tol, cap in pick:
-            coupled.SUBSTEP_LOAD = ld
             m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, omega_dt_max=w,
-                               subiteration_tol=tol, max_subiterations=cap)  # fmt: skip
+                               subiteration_tol=tol, max_subiterations=cap,
+                               substep_load=ld)  # fmt: skip
             cpu_cost(m, "compiled", 2, 1)
             c, _ = cpu_cost(m, "compiled", 64, 2, seed=64)
             best[f"{ld} {name}"] = min(best.get(f"{ld} {name}", math.inf), c / 64 * 1e3)
-    coupled.SUBSTEP_LOAD = "hold"
     print("| variant | ms / realization | core-minutes for 25 000 x 2 s |\n|---|---|---|")
     for k, v in best.items():
         print(f"| {k} | {v:.2f} | {v * 25000 / 6e4:.2f} |", flush=True)
@@ -478,7 +477,7 @@ def main() -> None:
         "--substep-load",
         choices=["hold", "linear"],
         default="hold",
-        help="coupled.SUBSTEP_LOAD of the step-bound study (linear: scalar)",
+        help="the model option substep_load of the step-bound study",
     )
     ap.add_argument("--no-table", action="store_true", help="skip the tables and profiles")
     args = ap.parse_args()

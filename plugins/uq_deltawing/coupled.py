@@ -98,8 +98,9 @@ OMEGA_DT_MAX = 0.5
 #: (interpolated from the step's start to its end; one substep gives the same bits).
 #: ``"linear"`` runs in the scalar kernel and the compiled loop (not in the SIMD kernel's
 #: Python step loop); with it the substep count hardly moves ``rms_tip``
-#: (docs/performance.md). An experiment switch, not yet a model option.
+#: (docs/performance.md). The default of :func:`march`'s ``substep_load``.
 SUBSTEP_LOAD = "hold"
+SUBSTEP_LOADS = ("hold", "linear")
 
 #: |qb| (deflection over thickness) beyond which a sample is declared diverged. The von
 #: Karman plate is meaningless long before (w = 1000 h).
@@ -178,14 +179,14 @@ def compact_cubic(cubic: Array) -> tuple[NDArray[np.int64], Array]:
 
 def _time_loop(
     kernel: str, sa: StepAero, n_max_steps: int, state: tuple, smp: Samples, cpl: Coupling,
-    win: Window,
+    win: Window, substep_load: str = "hold",
 ) -> int:  # fmt: skip
     """The step loop of :func:`march`: per step, the tiled wake product and one kernel
     call. ``state`` is the kernel's ``(zh, fh, p_prev, c_prev)``; returns the largest
     number of subiterations used."""
     step = simd_kernel.step if kernel == "simd" else scalar_kernel.step
     r = cpl.D.shape[0]
-    yprev = np.zeros((smp.dt.shape[0] if SUBSTEP_LOAD == "linear" else 0, r))
+    yprev = np.zeros((smp.dt.shape[0] if substep_load == "linear" else 0, r))
     n_tiles = smp.dt.shape[0] // TILE
     P = np.zeros((n_tiles, sa.MT.shape[0], TILE))
     new = np.zeros((n_tiles, sa.p_new, TILE))
@@ -228,7 +229,9 @@ LOOPS = ("compiled", "python")
 DEFAULT_LOOP = "compiled"
 
 
-def _compiled_loop(sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win: Window) -> int:
+def _compiled_loop(
+    sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win: Window, substep_load: str = "hold"
+) -> int:
     """Run :func:`uq_deltawing.loop_kernel.march_chunk` on a chunk prepared for the SIMD
     kernel; returns the most subiterations used."""
     n_blk = int(sa.L) if isinstance(sa, DelayLineAero) else 1  # dense: one block, the state
@@ -243,7 +246,7 @@ def _compiled_loop(sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win:
     MT = np.ascontiguousarray(np.block([[M_new, sa.Bn], [M_y + sa.Cy @ M_new, u_y]]))
     zh, fh = state[0], state[1]
     stats = np.zeros(4, dtype=np.int64)
-    lin = SUBSTEP_LOAD == "linear"
+    lin = substep_load == "linear"
     args = (MT, pn, n_blk, zh[0], fh[0], smp, cpl, win)
     if loop_kernel.VERSION == 1:
         used = loop_kernel.march_chunk(*args, False, stats, lin)
@@ -281,6 +284,7 @@ def march(
     saturation_cycles: int = 5,
     saturation_floor: float = 1.0e-4,
     loop: str | None = None,
+    substep_load: str | None = None,
 ) -> MarchResult:
     """March a batch of coupled samples for ``sim_time`` seconds.
 
@@ -335,6 +339,11 @@ def march(
         Its outputs are then over those last ``saturation_cycles`` cycles (from maximum
         to maximum, trapezoids); a sample that never settles keeps the fixed-time
         outputs of the cap. A settled sample takes no further step.
+    substep_load
+        The wake part of the load over a step's structural substeps: ``"hold"`` (its
+        value at the step's end) or ``"linear"`` (interpolated from the step's start; the
+        same bits with one substep; not in the SIMD kernel's Python loop); ``None``
+        (default) takes :data:`SUBSTEP_LOAD`.
     loop
         Time loop of the SIMD kernel: ``"compiled"`` (one compiled call per chunk) or
         ``"python"`` (one product and kernel call per step, the former path); ``None``
@@ -358,10 +367,16 @@ def march(
     )  # fmt: skip
     if kw["loop"] not in LOOPS:
         raise UQInputError("loop", f"unknown time loop {loop!r}", f"use one of {', '.join(LOOPS)}")
-    if SUBSTEP_LOAD == "linear" and kernel == "simd" and kw["loop"] == "python":
+    kw["substep_load"] = SUBSTEP_LOAD if substep_load is None else substep_load
+    if kw["substep_load"] not in SUBSTEP_LOADS:
         raise UQInputError(
-            "SUBSTEP_LOAD", "'linear' is not implemented in the Python step loop",
-            "use loop = 'compiled' (the default), kernel = 'scalar' or SUBSTEP_LOAD = 'hold'",
+            "options.substep_load", f"unknown load over the substeps {substep_load!r}",
+            f"use one of {', '.join(SUBSTEP_LOADS)}",
+        )  # fmt: skip
+    if kw["substep_load"] == "linear" and kernel == "simd" and kw["loop"] == "python":
+        raise UQInputError(
+            "options.substep_load", "'linear' is not implemented in the Python step loop",
+            "use loop = 'compiled' (the default), kernel = 'scalar' or substep_load = 'hold'",
         )  # fmt: skip
     if kernel not in KERNELS:
         raise UQInputError(
@@ -470,6 +485,7 @@ def _march_chunk(
     saturation_cycles: int = 5,
     saturation_floor: float = 1.0e-4,
     loop: str = "compiled",
+    substep_load: str = "hold",
 ) -> MarchResult:
     """:func:`march` for one chunk of samples.
 
@@ -599,9 +615,9 @@ def _march_chunk(
     else:  # (sample, component) layout, ring buffer over structural steps
         state = (zh, fh, p_prev, c_prev)
     if compiled:
-        max_sub = _compiled_loop(sa, state, smp, cpl, win)
+        max_sub = _compiled_loop(sa, state, smp, cpl, win, substep_load)
     else:
-        max_sub = _time_loop(kernel, sa, n_max_steps, state, smp, cpl, win)
+        max_sub = _time_loop(kernel, sa, n_max_steps, state, smp, cpl, win, substep_load)
 
     with np.errstate(invalid="ignore", divide="ignore"):
         rms = np.sqrt(sum2 / np.maximum(count, 1.0))

@@ -295,7 +295,8 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False, sta
     (:func:`product1`, as :func:`march_chunk2`). ``stats`` (4,) int64, if given,
     accumulates the lane counts of :data:`STATS`. ``linear``: the wake part of the load
     interpolated linearly over an aerodynamic step's structural substeps
-    (``coupled.SUBSTEP_LOAD = "linear"``; one substep gives the same bits).
+    (``substep_load = "linear"`` of :func:`uq_deltawing.coupled.march`; one substep gives
+    the same bits).
     """
     if stats is None:
         stats = np.zeros(4, dtype=np.int64)

@@ -134,9 +134,15 @@ class DeltaWingModel(Model):
         Largest ``omega_max s dt`` of one structural step, in (0, 0.7]: a sample whose
         aerodynamic step exceeds it takes ``ceil(omega_max s dt / omega_dt_max)``
         structural substeps per aerodynamic step (Hamming's method is unstable beyond
-        about 0.75 on the imaginary axis); default 0.5. The substeps hold the load of
-        the step's end, so ``rms_tip`` moves with their count (``docs/performance.md``);
+        about 0.75 on the imaginary axis); default 0.5. With ``substep_load = "hold"``
+        ``rms_tip`` moves with the substep count (``docs/performance.md``);
         the flutter analysis does not use it.
+    substep_load
+        The wake part of the load over those substeps: ``"hold"`` (the default, its value
+        at the step's end) or ``"linear"`` (interpolated from the step's start to its end:
+        one substep gives the same bits, and ``rms_tip`` then converges in
+        ``omega_dt_max``; ``docs/coupled.md``). ``"linear"`` runs 3-mode models in the
+        compiled loop's first structural kernel.
     initial_disturbance
         Initial tip deflection over h, in the first mode shape (at rest otherwise).
     compute_flutter
@@ -228,6 +234,7 @@ class DeltaWingModel(Model):
         subiteration_tol: float = 1e-6,
         max_subiterations: int = 10,
         omega_dt_max: float = coupled.OMEGA_DT_MAX,
+        substep_load: str = "hold",
         initial_disturbance: float = 0.1,
         compute_flutter: bool = False,
         record_history: bool = False,
@@ -278,6 +285,7 @@ class DeltaWingModel(Model):
         self.omega_dt_max = as_float(
             omega_dt_max, o + "omega_dt_max", low=0.0, high=MAX_OMEGA_DT, low_open=True
         )
+        self.substep_load = as_choice(substep_load, o + "substep_load", coupled.SUBSTEP_LOADS)
         self.initial_disturbance = as_float(initial_disturbance, o + "initial_disturbance")
         self.compute_flutter = as_bool(compute_flutter, o + "compute_flutter")
         self.record_history = as_bool(record_history, o + "record_history")
@@ -385,6 +393,8 @@ class DeltaWingModel(Model):
             opts.pop("time_scheme")
         if self.omega_dt_max == coupled.OMEGA_DT_MAX:
             opts.pop("omega_dt_max")
+        if self.substep_load == "hold":
+            opts.pop("substep_load")
         return opts
 
     @property
@@ -542,6 +552,7 @@ class DeltaWingModel(Model):
             subiteration_tol=self.subiteration_tol,
             max_subiterations=self.max_subiterations,
             omega_dt_max=self.omega_dt_max,
+            substep_load=self.substep_load,
             record=record,
             threads=threads_from_env(),
             kernel=self.kernel,

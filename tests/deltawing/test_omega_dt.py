@@ -59,53 +59,54 @@ def test_larger_bound_takes_fewer_substeps():
     assert abs(got[0.7].rms_tip[0] - ref) < 0.02 * ref
 
 
-@pytest.fixture()
-def linear_load(monkeypatch):
-    monkeypatch.setattr(coupled, "SUBSTEP_LOAD", "linear")
-
-
-def _scalar(w, velocity):
-    model = DeltaWingModel(**COARSE, omega_dt_max=w, kernel="scalar")
+def _scalar(w, velocity, load="linear"):
+    model = DeltaWingModel(**COARSE, omega_dt_max=w, kernel="scalar", substep_load=load)
     return model.march(model.prepare_inputs({"velocity": np.array(velocity)}))
 
 
-def test_linear_substep_load_one_substep_same_bits(linear_load):
+def test_bad_substep_load_is_a_one_line_error():
+    with pytest.raises(UQInputError, match="options.substep_load"):
+        DeltaWingModel(substep_load="cubic")
+    assert "substep_load" not in DeltaWingModel().result_options()
+    assert DeltaWingModel(substep_load="linear").cache_key() != DeltaWingModel().cache_key()
+
+
+def test_linear_substep_load_one_substep_same_bits():
     """With one substep the interpolated load is the step's end load: the same bits."""
     lin = _scalar(0.5, [40.0])
-    coupled.SUBSTEP_LOAD = "hold"
-    hold = _scalar(0.5, [40.0])
+    hold = _scalar(0.5, [40.0], "hold")
     assert lin.substeps.tolist() == [1]
     assert np.array_equal(lin.final_state, hold.final_state)
     assert np.array_equal(lin.rms_tip, hold.rms_tip)
 
 
-def test_linear_substep_load_hardly_depends_on_the_substeps(linear_load):
+def test_linear_substep_load_hardly_depends_on_the_substeps():
     """The load held at the step's end over the substeps moves rms_tip with their count
     (a first-order error of the load's timing); interpolated, the count hardly does."""
     lin = {w: _scalar(w, [12.0, 20.0]).rms_tip for w in (0.125, 0.5)}
-    coupled.SUBSTEP_LOAD = "hold"
-    hold = {w: _scalar(w, [12.0, 20.0]).rms_tip for w in (0.125, 0.5)}
+    hold = {w: _scalar(w, [12.0, 20.0], "hold").rms_tip for w in (0.125, 0.5)}
     d_lin = np.abs(lin[0.5] - lin[0.125]) / lin[0.125]
     d_hold = np.abs(hold[0.5] - hold[0.125]) / hold[0.125]
     assert np.all(d_lin < 0.25 * d_hold), (d_lin, d_hold)  # measured 0.02 and 0.22
 
 
-def test_linear_substep_load_compiled_agrees_with_scalar(linear_load):
+def test_linear_substep_load_compiled_agrees_with_scalar():
     """The compiled loop's interpolated load is the scalar kernel's, to round-off."""
     sc = _scalar(0.5, [12.0, 20.0])
-    model = DeltaWingModel(**COARSE, omega_dt_max=0.5)
-    cl = model.march(model.prepare_inputs({"velocity": np.array([12.0, 20.0])}))
-    coupled.SUBSTEP_LOAD = "hold"
-    hold = model.march(model.prepare_inputs({"velocity": np.array([12.0, 20.0])}))
-    assert cl.substeps.tolist() == [3, 2]
-    np.testing.assert_allclose(cl.rms_tip, sc.rms_tip, rtol=1e-10)
-    assert np.all(np.abs(cl.rms_tip - hold.rms_tip) > 1e-4 * hold.rms_tip)
+    got = {}
+    for load in ("linear", "hold"):
+        model = DeltaWingModel(**COARSE, omega_dt_max=0.5, substep_load=load)
+        got[load] = model.march(model.prepare_inputs({"velocity": np.array([12.0, 20.0])}))
+    assert got["linear"].substeps.tolist() == [3, 2]
+    np.testing.assert_allclose(got["linear"].rms_tip, sc.rms_tip, rtol=1e-10)
+    assert np.all(np.abs(got["linear"].rms_tip - got["hold"].rms_tip) > 1e-4 * sc.rms_tip)
 
 
-def test_linear_substep_load_not_in_the_python_loop(linear_load):
+def test_linear_substep_load_not_in_the_python_loop():
     model = DeltaWingModel(**COARSE)
-    with pytest.raises(UQInputError, match="SUBSTEP_LOAD"):
+    with pytest.raises(UQInputError, match="substep_load"):
         coupled.march(
             model.structure, model.aero, scale=[1.0], thickness=[0.0016], velocity=[20.0],
             force_factor=[1.0], step_length=0.01, sim_time=0.01, loop="python",
+            substep_load="linear",
         )  # fmt: skip
