@@ -151,8 +151,9 @@ def test_options_round_trip_and_the_exact_key_is_unchanged():
     exact = DeltaWingModel(**SMALL)
     assert exact.get_options()["aero"] == "exact" and exact.get_options()["rom_states"] is None
     # the key of the exact model is the one it had before the aero options (and
-    # time_scheme, at its default "paper") existed, but for its numerics revision
-    new_options = ("aero", "rom_states", "time_scheme")
+    # time_scheme, omega_dt_max and substep_load at their defaults) existed, but for its
+    # numerics revision
+    new_options = ("aero", "rom_states", "time_scheme", "omega_dt_max", "substep_load")
     opts = {
         k: v
         for k, v in exact.get_options().items()
