@@ -6,6 +6,9 @@ Run from the repository root::
     python examples/benchmarks/bench_kernel.py --fidelity paper --study
     python examples/benchmarks/bench_kernel.py --fidelity paper --no-table --study --threads 2
     python examples/benchmarks/bench_kernel.py --fidelity high --no-table --tolerances 8
+    python examples/benchmarks/bench_kernel.py --fidelity high --no-table --step-bound 6
+    python examples/benchmarks/bench_kernel.py --fidelity high --no-table --step-bound 6 \
+        --substep-load linear
 
 In one process, the compiled loop with its first structural kernel
 (``loop_kernel.VERSION = 1``: loops over modes and monomials at run time, one pass over
@@ -27,6 +30,11 @@ speed over the studies' speeds, for tolerances from 1e-10 to 1e-4 and one or two
 passes, then three of them side by side at 27 m/s. Above ``struct_kernel.MAX_MODES``
 modes version 2 is version 1's loop with the blocked derivative of
 :mod:`uq_deltawing.cubic_kernel`, which the profile times in its place.
+``--step-bound N``: ``rms_tip``'s change and the cost against ``omega_dt_max`` (0.25 to
+0.7) with three corrector settings, N plates per speed and the two at +-3 sigma;
+``--substep-load linear`` with the model option ``substep_load = "linear"`` (one row
+more, 0.0625);
+then five variants side by side at 27 m/s.
 """
 
 from __future__ import annotations
@@ -364,6 +372,91 @@ def tolerances(fid: str, states: int, n_each: int) -> None:
               + f" per realization (load {os.getloadavg()[0]:.1f})", flush=True)  # fmt: skip
 
 
+#: (label, omega_dt_max, subiteration_tol, max_subiterations) of the step-bound study:
+#: the reference bound 0.25, the default 0.5 and larger ones up to the model's 0.7, each
+#: with the default tolerance, 1e-4 and one fixed corrector pass.
+BOUNDS = tuple((f"{w:g} / {name}", w, tol, cap) for w in (0.25, 0.5, 0.6, 0.7)
+               for name, tol, cap in (TOLERANCES[2], TOLERANCES[4], TOLERANCES[6]))  # fmt: skip
+
+
+def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
+    """rms_tip's change and the cost against the structural step bound ``omega_dt_max``
+    and the corrector passes, over the studies' speeds and thicknesses (version 2, rom,
+    2 s): per speed ``n_each`` plates of the studies' N(1.6, 0.08) mm and the two at
+    +-3 sigma, against the bound 0.25 at 1e-6 and against the default. ``load``:
+    the model option ``substep_load`` of the table (then one row more: the bound
+    0.0625); the timings compare the default (hold) with four linear variants."""
+    kern = "simd"
+    bounds = BOUNDS + ((("0.0625 / 1e-6 (default)", 0.0625, 1e-6, 10),) if load == "linear" else ())
+    rng = np.random.default_rng(5)
+    h = np.concatenate([rng.normal(0.0016, 8e-5, n_each), [0.00136, 0.00184]])
+    inp = {"thickness": np.tile(h, len(SPEEDS)), "velocity": np.repeat(SPEEDS, h.size)}
+    loop_kernel.VERSION = 2
+    coupled.DEFAULT_LOOP = "compiled"
+    m0 = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states)
+    b0 = m0.prepare_inputs(inp)
+    wdt = (np.max(m0.structure.omega) * m0.plate.scale(b0["thickness"], b0["youngs_modulus"])
+           * m0.vlm.step_length / b0["velocity"])  # fmt: skip
+    print(f"\nomega_max s dt per speed (min-max over the plates, {fid} fidelity):",
+          ", ".join(f"{u:.0f} m/s {wdt[inp['velocity'] == u].min():.2f}-"
+                    f"{wdt[inp['velocity'] == u].max():.2f}" for u in SPEEDS))  # fmt: skip
+    got = {}
+    for name, w, tol, cap in bounds:
+        m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, omega_dt_max=w,
+                           subiteration_tol=tol, max_subiterations=cap, kernel=kern,
+                           substep_load=load)  # fmt: skip
+        batch = m.prepare_inputs(inp)
+        m.march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
+        c = time.process_time()
+        r = m.march(batch)
+        cpu = time.process_time() - c
+        struct_steps = float((r.n_steps * r.substeps).sum())
+        cp = r.corrector_passes  # (the scalar kernel does not count them)
+        got[name] = (r, cpu, math.nan if cp is None else cp.sum() / struct_steps,
+                     struct_steps / float(r.n_steps.sum()))  # fmt: skip
+    ref = got[BOUNDS[0][0]][0].rms_tip
+    dft = got[BOUNDS[3][0]][0].rms_tip
+    print(
+        f"\nStructural step bound, {fid} fidelity, rom, load {load!r} ({kern}), {h.size} plates per speed x 2 s "
+        f"(load {os.getloadavg()[0]:.1f}): largest relative change of rms_tip against "
+        f"{BOUNDS[0][0]} (against the default 0.5 / 1e-6) [against 0.25, over the speed's "
+        "mean rms_tip]\n\n| omega_dt_max / corrector "
+        "| substeps / step | passes / substep | CPU (ms / realization) | "
+        + " | ".join(f"{u:.0f} m/s" for u in SPEEDS)
+        + " |\n|"
+        + "---|" * (4 + len(SPEEDS))
+    )
+    for name, *_ in bounds:
+        r, cpu, ps, ns = got[name]
+        cells = []
+        for u in SPEEDS:
+            k = inp["velocity"] == u
+            d1 = np.max(np.abs(r.rms_tip[k] - ref[k]) / np.abs(ref[k]))
+            d2 = np.max(np.abs(r.rms_tip[k] - dft[k]) / np.abs(dft[k]))
+            d3 = np.max(np.abs(r.rms_tip[k] - ref[k])) / np.mean(np.abs(ref[k]))
+            cells.append(f"{d1:.1e} ({d2:.1e}) [{d3:.1e}]")
+        bad = f" ({len(r.failures)} failed)" if r.failures else ""
+        print(f"| {name}{bad} | {ns:.2f} | {ps:.2f} | {cpu / len(ref) * 1e3:.2f} | "
+              + " | ".join(cells) + " |", flush=True)  # fmt: skip
+    print("\nmean rms_tip per speed (reference):",
+          ", ".join(f"{np.mean(ref[inp['velocity'] == u]):.3g}" for u in SPEEDS))  # fmt: skip
+    pick = [("hold",) + BOUNDS[3]] + [("linear",) + BOUNDS[i] for i in (3, 2, 5, 8)]
+    print("\nAt 27 m/s, batch 64 (mixed plates), five variants in turn, twice, best of each:")
+    best: dict[str, float] = {}
+    for _ in range(2):
+        for ld, name, w, tol, cap in pick:
+            m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, omega_dt_max=w,
+                               subiteration_tol=tol, max_subiterations=cap,
+                               substep_load=ld)  # fmt: skip
+            cpu_cost(m, "compiled", 2, 1)
+            c, _ = cpu_cost(m, "compiled", 64, 2, seed=64)
+            best[f"{ld} {name}"] = min(best.get(f"{ld} {name}", math.inf), c / 64 * 1e3)
+    print("| variant | ms / realization | core-minutes for 25 000 x 2 s |\n|---|---|---|")
+    for k, v in best.items():
+        print(f"| {k} | {v:.2f} | {v * 25000 / 6e4:.2f} |", flush=True)
+    print(f"(load {os.getloadavg()[0]:.1f})")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--fidelity", choices=["paper", "high", "both"], default="both")
@@ -373,6 +466,19 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=1, help="threads of the study (default 1)")
     ap.add_argument("--tolerances", type=int, metavar="N", default=0,
                     help="also the pass study: N realizations per speed (rom)")  # fmt: skip
+    ap.add_argument(
+        "--step-bound",
+        type=int,
+        metavar="N",
+        default=0,
+        help="also the omega_dt_max study: N plates per speed and +-3 sigma",
+    )
+    ap.add_argument(
+        "--substep-load",
+        choices=["hold", "linear"],
+        default="hold",
+        help="the model option substep_load of the step-bound study",
+    )
     ap.add_argument("--no-table", action="store_true", help="skip the tables and profiles")
     args = ap.parse_args()
     mach = machine()
@@ -386,6 +492,8 @@ def main() -> None:
             profile(fid, got, mach)
         if args.tolerances:
             tolerances(fid, args.states, args.tolerances)
+        if args.step_bound:
+            step_bound(fid, args.states, args.step_bound, args.substep_load)
     if args.study:
         study(args.states, 5000, args.threads)
     print(f"\nload average at end: {os.getloadavg()}")
