@@ -20,6 +20,7 @@ S_j dCp_j`` over the force points x_j (areas S_j).
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Mapping
 from functools import cached_property
 from typing import Any
@@ -95,6 +96,11 @@ DEFAULT_ROM_STATES = 24
 #: Sea-level ISA air density (kg/m^3), ICAO Standard Atmosphere (Doc 7488); the Duke
 #: low-speed wind tunnel runs at ambient, near-sea-level conditions.
 AIR_DENSITY = 1.225
+
+
+class SubstepLoadWarning(UserWarning):
+    """A run took structural substeps with the load held over them (``substep_load =
+    "hold"``), which misplaces the load in time: set ``substep_load = "linear"``."""
 
 
 class DeltaWingModel(Model):
@@ -565,6 +571,16 @@ class DeltaWingModel(Model):
 
     def _evaluate(self, batch: dict[str, Array]) -> Mapping[str, Array]:
         res = self.march(batch, record=self.record_history)
+        if self.substep_load == "hold" and res.substeps is not None and res.substeps.max() > 1:
+            warnings.warn(
+                f"{int((res.substeps > 1).sum())} of {res.substeps.size} samples took "
+                f"{int(res.substeps.max())} structural substeps per aerodynamic step with "
+                "options.substep_load = 'hold', which applies the step's end load to every "
+                "substep (at high fidelity rms_tip moved by up to 160% with the substep "
+                "count); set options.substep_load = 'linear' (docs/performance.md)",
+                SubstepLoadWarning,
+                stacklevel=2,
+            )
         out: dict[str, Any] = {
             "rms_tip": res.rms_tip,
             "peak_tip": res.peak_tip,

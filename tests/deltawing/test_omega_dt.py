@@ -110,3 +110,16 @@ def test_linear_substep_load_not_in_the_python_loop():
             force_factor=[1.0], step_length=0.01, sim_time=0.01, loop="python",
             substep_load="linear",
         )  # fmt: skip
+
+
+def test_held_load_over_substeps_warns_and_the_linear_load_does_not():
+    import warnings
+
+    from uq_deltawing.model import SubstepLoadWarning
+
+    with pytest.warns(SubstepLoadWarning, match="options.substep_load = 'linear'"):
+        DeltaWingModel(**COARSE).evaluate({"velocity": [12.0]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SubstepLoadWarning)
+        DeltaWingModel(**COARSE, substep_load="linear").evaluate({"velocity": [12.0]})
+        DeltaWingModel(sim_time=0.02).evaluate({})  # the paper's lattice: one substep
