@@ -66,6 +66,30 @@ CASES = {
                 "two-region-quadratic",
                 {"region2_model": "gp", "acquisition": "exceedance"},
             ),
+            (
+                "two-region (midpoint, region 2 auto, exceedance)",
+                "two-region-quadratic",
+                {
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                },
+            ),
+            (
+                "two-region (anchored, region 2 auto, exceedance, bracket 0.01)",
+                "two-region-quadratic",
+                {"region2_model": "auto", "acquisition": "exceedance", "bracket_budget": 0.01},
+            ),
+            (
+                "two-region (midpoint, region 2 auto, exceedance, bracket 0.01)",
+                "two-region-quadratic",
+                {
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                    "bracket_budget": 0.01,
+                },
+            ),
             ("gp", "gp", {}),
         ],
     ),
@@ -95,6 +119,30 @@ CASES = {
                 "two-region-quadratic",
                 {"region2_model": "gp", "acquisition": "exceedance"},
             ),
+            (
+                "two-region (midpoint, region 2 auto, exceedance)",
+                "two-region-quadratic",
+                {
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                },
+            ),
+            (
+                "two-region (anchored, region 2 auto, exceedance, bracket 0.01)",
+                "two-region-quadratic",
+                {"region2_model": "auto", "acquisition": "exceedance", "bracket_budget": 0.01},
+            ),
+            (
+                "two-region (midpoint, region 2 auto, exceedance, bracket 0.01)",
+                "two-region-quadratic",
+                {
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                    "bracket_budget": 0.01,
+                },
+            ),
             ("gp", "gp", {}),
         ],
     ),
@@ -123,6 +171,30 @@ CASES = {
                 "two-region (anchored, region 2 gp, exceedance)",
                 "two-region-quadratic",
                 {"region2_model": "gp", "acquisition": "exceedance"},
+            ),
+            (
+                "two-region (midpoint, region 2 auto, exceedance)",
+                "two-region-quadratic",
+                {
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                },
+            ),
+            (
+                "two-region (anchored, region 2 auto, exceedance, bracket 0.01)",
+                "two-region-quadratic",
+                {"region2_model": "auto", "acquisition": "exceedance", "bracket_budget": 0.01},
+            ),
+            (
+                "two-region (midpoint, region 2 auto, exceedance, bracket 0.01)",
+                "two-region-quadratic",
+                {
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                    "bracket_budget": 0.01,
+                },
             ),
             ("gp", "gp", {}),
         ],

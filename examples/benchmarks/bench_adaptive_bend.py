@@ -33,6 +33,8 @@ AUTO = {"region2_model": "auto"}
 CLASSIFIER = {"boundary": "classifier", "boundary_estimate": "midpoint", "region2_model": "auto"}
 EXCEEDANCE = {"acquisition": "exceedance"}
 GP2 = {"region2_model": "gp"}
+BRACKET = {"bracket_budget": 0.01}
+MIDPOINT = {"boundary_estimate": "midpoint"}
 METHODS = {
     # d: [(label, surrogate, params)]
     1: [
@@ -47,6 +49,21 @@ METHODS = {
             "two-region (anchored, region 2 gp, exceedance)",
             "two-region-quadratic",
             GP2 | EXCEEDANCE,
+        ),
+        (
+            "two-region (anchored, region 2 auto, exceedance, bracket 0.01)",
+            "two-region-quadratic",
+            AUTO | EXCEEDANCE | BRACKET,
+        ),
+        (
+            "two-region (midpoint, region 2 auto, exceedance, bracket 0.01)",
+            "two-region-quadratic",
+            AUTO | EXCEEDANCE | BRACKET | MIDPOINT,
+        ),
+        (
+            "two-region (anchored, region 2 gp, exceedance, bracket 0.01)",
+            "two-region-quadratic",
+            GP2 | EXCEEDANCE | BRACKET,
         ),
         ("gp", "gp", {}),
     ],

@@ -43,6 +43,7 @@ from uq_surrogates.regions import (
     TwoRegionSurrogate,
     check_acquisition,
     check_boundary_estimate,
+    check_bracket_budget,
     check_region2_model,
     committee_votes,
     fallback_degree,
@@ -117,6 +118,10 @@ class ChangeSurface(TwoRegionSurrogate):
     acquisition
         ``"boundary"`` (default) or ``"exceedance"``: what :meth:`suggest` targets, as in
         :class:`~uq_surrogates.two_region.TwoRegionQuadratic`.
+    bracket_budget
+        ``None`` (default) or a probability: bisect the disputed probability that decides
+        an exceedance before any other rule while it exceeds this, as in
+        :class:`~uq_surrogates.two_region.TwoRegionQuadratic`.
 
     Attributes
     ----------
@@ -147,6 +152,7 @@ class ChangeSurface(TwoRegionSurrogate):
         boundary_estimate: str = "anchored",
         region2_model: str = "quadratic",
         acquisition: str = "boundary",
+        bracket_budget: float | None = None,
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -162,6 +168,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.boundary_estimate = boundary_estimate
         self.region2_model = region2_model
         self.acquisition = acquisition
+        self.bracket_budget = bracket_budget
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -259,6 +266,7 @@ class ChangeSurface(TwoRegionSurrogate):
         check_region_params(self)
         check_region2_model(self.region2_model)
         check_acquisition(self.acquisition)
+        check_bracket_budget(self.bracket_budget)
         as_choice(self.boundary, "surrogate.boundary", BOUNDARIES)
         as_choice(self.classifier, "surrogate.classifier", CLASSIFIERS)
         as_int(self.classifier_degree, "surrogate.classifier_degree", low=1, high=10)

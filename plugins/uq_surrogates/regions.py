@@ -197,6 +197,23 @@ def check_acquisition(value: object) -> str:
     return str(value)
 
 
+def check_bracket_budget(value: object) -> float | None:
+    """Validate the ``bracket_budget`` parameter: ``None`` or a probability in (0, 1)."""
+    if value is None:
+        return None
+    try:
+        budget = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        budget = float("nan")
+    if not 0.0 < budget < 1.0:
+        raise UQInputError(
+            "surrogate.bracket_budget",
+            f"must be a probability in (0, 1) or omitted, got {value!r}",
+            "give e.g. 0.01, or leave it out",
+        )
+    return budget
+
+
 def check_region2_model(value: object) -> str:
     """Validate the ``region2_model`` parameter (one of :data:`REGION2_MODELS`)."""
     if value not in REGION2_MODELS:
@@ -554,6 +571,15 @@ class TwoRegionSurrogate(Surrogate):
         # a region is short with at most a quadratic's coefficients of runs; with the
         # exceedance acquisition only below them (the quadratic just determined)
         short = [k for k in (0, 1) if counts[k] + int(exceedance) <= comb(d + 2, 2)]
+        budget = check_bracket_budget(getattr(self, "bracket_budget", None))
+        above = [float(L) for L in ([] if levels is None else levels) if L > self.threshold_]
+        if budget is not None and above:
+            # the bracket first: while the disputed mass whose region decides an
+            # exceedance exceeds the budget, it bounds the error in P(y > L) and no
+            # regional fill can lower it
+            decided = disputed * self._region_decides(C, above)
+            if decided.mean() > budget:
+                return self._bisect(X, C, n, s_c, in_gap & (decided > 0), decided, density)
         if short and p_gap < FILL_BELOW:
             pool = s_c > 0 if short[-1] == 1 else s_c <= 0
             return _complete(maximin_indices(X, C, n, pool=pool, weight=density), X, C, n)
@@ -585,21 +611,29 @@ class TwoRegionSurrogate(Surrogate):
             if not bisect and score.max() > 0:
                 return maximin_indices(X, C, n, weight=score + 1e-300, cap=LEVEL_SPACING)
         if bisect:
-            if d == 1:
-                band = np.flatnonzero(in_gap)
-                order = band[np.argsort(s_c[band], kind="stable")]
-                picks = order[((np.arange(n) + 1) * len(order)) // (n + 1)]
-                unique = np.array(list(dict.fromkeys(picks.tolist())), dtype=np.int64)
-                return _complete(unique, X, C, n)
-            pool = disputed >= 0.5 * disputed.max()
-            if np.array_equal(disputed, in_gap.astype(float)):  # the gap: its middle half
-                q1, q3 = np.quantile(s_c[in_gap], [0.25, 0.75])
-                pool = in_gap & (s_c >= q1) & (s_c <= q3)
-            weight = density * np.maximum(disputed, 1e-300)
-            return _complete(maximin_indices(X, C, n, pool=pool, weight=weight), X, C, n)
+            return self._bisect(X, C, n, s_c, in_gap, disputed, density)
         if doubt.max() > 0:
             return maximin_indices(X, C, n, weight=doubt + 1e-300, cap=LEVEL_SPACING)
         return maximin_indices(X, C, n)
+
+    def _bisect(self, X, C, n, s_c, in_gap, disputed, density) -> NDArray[np.int64]:
+        """Split the disputed probability: 1-D the candidates at the quantiles
+        ``j / (n + 1)`` of the gap's probability; n-D density-weighted maximin among the
+        most disputed candidates (the gap's middle half where the doubt is the gap)."""
+        from uqcore.design_criteria import maximin_indices
+
+        if X.shape[1] == 1:
+            band = np.flatnonzero(in_gap)
+            order = band[np.argsort(s_c[band], kind="stable")]
+            picks = order[((np.arange(n) + 1) * len(order)) // (n + 1)]
+            unique = np.array(list(dict.fromkeys(picks.tolist())), dtype=np.int64)
+            return _complete(unique, X, C, n)
+        pool = disputed >= 0.5 * disputed.max()
+        if np.array_equal(disputed, in_gap.astype(float)):
+            q1, q3 = np.quantile(s_c[in_gap], [0.25, 0.75])  # the gap: its middle half
+            pool = in_gap & (s_c >= q1) & (s_c <= q3)
+        weight = density * np.maximum(disputed, 1e-300)
+        return _complete(maximin_indices(X, C, n, pool=pool, weight=weight), X, C, n)
 
     def _region2_probability(
         self, X, y, C, s_c: NDArray[np.float64], gap: tuple[float, float]

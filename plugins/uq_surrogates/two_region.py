@@ -25,6 +25,7 @@ from uq_surrogates.regions import (
     TwoRegionSurrogate,
     check_acquisition,
     check_boundary_estimate,
+    check_bracket_budget,
     check_region2_model,
     fallback_degree,
     region2_choice,
@@ -70,6 +71,11 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         disputed probability first, then the level crossings) or ``"exceedance"`` (the
         input-weighted probability that ``1[y > L]`` is wrong, the boundary's doubt and
         the regional fits' spread together, in the spirit of AK-MCS).
+    bracket_budget
+        ``None`` (default: the rules above) or a probability: :meth:`suggest` bisects the
+        boundary's bracket before any other rule while the probability in it whose region
+        decides an exceedance at the given levels exceeds this (that mass bounds the
+        boundary's error in ``P(y > L)``; e.g. 0.01 for a goal of 0.02).
 
     Attributes
     ----------
@@ -103,6 +109,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         boundary_estimate: str = "anchored",
         region2_model: str = "quadratic",
         acquisition: str = "boundary",
+        bracket_budget: float | None = None,
     ) -> None:
         self.threshold = threshold
         self.threshold_fraction = threshold_fraction
@@ -112,12 +119,14 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         self.boundary_estimate = boundary_estimate
         self.region2_model = region2_model
         self.acquisition = acquisition
+        self.bracket_budget = bracket_budget
 
     def check_params(self) -> None:
         """Finite threshold, fraction in (0, 1), non-negative anchor weight, a grid size."""
         check_region_params(self)
         check_region2_model(self.region2_model)
         check_acquisition(self.acquisition)
+        check_bracket_budget(self.bracket_budget)
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics: 6 in 1-D, 12 in 2-D (the paper used 8 and 15 points)."""

@@ -101,3 +101,55 @@ def test_bad_acquisition_and_region2_model(surrogate, field, value):
     X = np.linspace(0.8, 1.3, 10)[:, None]
     with pytest.raises(UQInputError, match=rf"^surrogate\.{field}: .*use one of"):
         uqcore.load_surrogate(surrogate, **{field: value}).fit(X, run_model(model, X))
+
+
+def _jump_design(**params) -> tuple[np.ndarray, np.ndarray, object]:
+    """The subcritical jump from 4 runs (one past the boundary x1 = 1.05 but near it) plus
+    4 suggested, levels 0.5 (decided by the jump alone) and 1.25 (on the branch)."""
+    model = uqcore.load_model("subcritical-onset")
+    C = candidates(1)
+    X = np.array([0.929, 0.959, 1.047, 1.264])[:, None]
+    y = run_model(model, X)
+    s = uqcore.load_surrogate(
+        "two-region-quadratic", region2_model="auto", acquisition="exceedance", **params
+    )
+    while len(y) < 8:
+        (k,) = s.suggest(X, y, C, n=1, levels=[0.5, 1.25])
+        X = np.vstack([X, C[k : k + 1]])
+        y = np.concatenate([y, run_model(model, C[k : k + 1])])
+    return X, y, s
+
+
+def _bracket_mass(X: np.ndarray, y: np.ndarray, threshold: float) -> float:
+    from scipy import stats
+
+    lo, hi = X[y <= threshold, 0].max(), X[y > threshold, 0].min()
+    return float(stats.norm.cdf(hi, 1.0, 0.1) - stats.norm.cdf(lo, 1.0, 0.1))
+
+
+def test_bracket_budget_bisects_a_jump_before_filling_the_regions():
+    X0, y0, s0 = _jump_design()
+    X1, y1, s1 = _jump_design(bracket_budget=0.01)
+    s0.fit(X0, y0)
+    s1.fit(X1, y1)
+    # without the budget a run goes to fill region 1, which decides no exceedance, and
+    # the bracket keeps 4% of the probability; with it every run below the branch's
+    # level-1.25 crossing splits the bracket
+    mass0 = _bracket_mass(X0, y0, s0.threshold_)
+    mass1 = _bracket_mass(X1, y1, s1.threshold_)
+    assert X0[4:, 0].min() < 0.9 and mass0 > 0.035
+    assert X1[4:, 0].min() > 1.0 and mass1 < 0.03
+    # the bracket's mass bounds the boundary's error in P(y > 0.5): exact P(x1 > 1.05)
+    exact = 1.0 - 0.6914624612740131
+    C = candidates(1)
+    err1 = abs(np.mean(s1.predict(C) > 0.5) - exact)
+    assert err1 < mass1 + 0.01  # (+ the candidates' own Monte Carlo error)
+
+
+def test_bracket_budget_must_be_a_probability():
+    s = uqcore.load_surrogate("two-region-quadratic", bracket_budget=1.5)
+    with pytest.raises(UQInputError, match="bracket_budget"):
+        s.check_params()
+    s = uqcore.load_surrogate("change-surface", bracket_budget="x")
+    with pytest.raises(UQInputError, match="bracket_budget"):
+        s.check_params()
