@@ -235,6 +235,17 @@ CASES = {
                 },
             ),
             (
+                "change-surface classifier (midpoint, region 2 auto, exceedance, bracket 0.01)",
+                "change-surface",
+                {
+                    "boundary": "classifier",
+                    "boundary_estimate": "midpoint",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                    "bracket_budget": 0.01,
+                },
+            ),
+            (
                 "change-surface classifier (midpoint, region 2 gp, exceedance)",
                 "change-surface",
                 {
