@@ -51,6 +51,11 @@ METHODS = {
             GP2 | EXCEEDANCE,
         ),
         (
+            "two-region (midpoint, region 2 auto, exceedance)",
+            "two-region-quadratic",
+            AUTO | EXCEEDANCE | MIDPOINT,
+        ),
+        (
             "two-region (anchored, region 2 auto, exceedance, bracket 0.01)",
             "two-region-quadratic",
             AUTO | EXCEEDANCE | BRACKET,
