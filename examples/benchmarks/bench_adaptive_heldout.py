@@ -55,6 +55,21 @@ METHODS = {
             "two-region-quadratic",
             {"region2_model": "gp", "acquisition": "exceedance"},
         ),
+        (
+            "two-region (anchored, region 2 gp, exceedance, bracket 0.01)",
+            "two-region-quadratic",
+            {"region2_model": "gp", "acquisition": "exceedance", "bracket_budget": 0.01},
+        ),
+        (
+            "two-region (midpoint, region 2 auto, exceedance, bracket 0.01)",
+            "two-region-quadratic",
+            {
+                "boundary_estimate": "midpoint",
+                "region2_model": "auto",
+                "acquisition": "exceedance",
+                "bracket_budget": 0.01,
+            },
+        ),
         ("gp", "gp", {}),
     ],
     2: [
