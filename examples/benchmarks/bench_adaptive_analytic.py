@@ -42,6 +42,47 @@ from uq_surrogates.regions import adaptive_initial_size
 import uqcore
 from uqcore.params import RandomParameter
 
+#: The adaptive rows every 1-D onset runs after its first three.
+ONSET_ROWS = [
+    (
+        "two-region (anchored, region 2 auto, exceedance)",
+        "two-region-quadratic",
+        {"region2_model": "auto", "acquisition": "exceedance"},
+    ),
+    ("two-region (anchored, region 2 gp)", "two-region-quadratic", {"region2_model": "gp"}),
+    (
+        "two-region (anchored, region 2 gp, exceedance)",
+        "two-region-quadratic",
+        {"region2_model": "gp", "acquisition": "exceedance"},
+    ),
+    (
+        "two-region (midpoint, region 2 auto, exceedance)",
+        "two-region-quadratic",
+        {
+            "boundary_estimate": "midpoint",
+            "region2_model": "auto",
+            "acquisition": "exceedance",
+        },
+    ),
+    (
+        "two-region (anchored, region 2 auto, exceedance, bracket 0.01)",
+        "two-region-quadratic",
+        {"region2_model": "auto", "acquisition": "exceedance", "bracket_budget": 0.01},
+    ),
+    (
+        "two-region (midpoint, region 2 auto, exceedance, bracket 0.01)",
+        "two-region-quadratic",
+        {
+            "boundary_estimate": "midpoint",
+            "region2_model": "auto",
+            "acquisition": "exceedance",
+            "bracket_budget": 0.01,
+        },
+    ),
+    ("gp", "gp", {}),
+]
+
+
 CASES = {
     # model: (budget, levels, [(label, surrogate, params), ...])
     "subcritical-onset": (
@@ -55,42 +96,7 @@ CASES = {
                 {"region2_model": "auto"},
             ),
             ("two-region (midpoint)", "two-region-quadratic", {"boundary_estimate": "midpoint"}),
-            (
-                "two-region (anchored, region 2 auto, exceedance)",
-                "two-region-quadratic",
-                {"region2_model": "auto", "acquisition": "exceedance"},
-            ),
-            ("two-region (anchored, region 2 gp)", "two-region-quadratic", {"region2_model": "gp"}),
-            (
-                "two-region (anchored, region 2 gp, exceedance)",
-                "two-region-quadratic",
-                {"region2_model": "gp", "acquisition": "exceedance"},
-            ),
-            (
-                "two-region (midpoint, region 2 auto, exceedance)",
-                "two-region-quadratic",
-                {
-                    "boundary_estimate": "midpoint",
-                    "region2_model": "auto",
-                    "acquisition": "exceedance",
-                },
-            ),
-            (
-                "two-region (anchored, region 2 auto, exceedance, bracket 0.01)",
-                "two-region-quadratic",
-                {"region2_model": "auto", "acquisition": "exceedance", "bracket_budget": 0.01},
-            ),
-            (
-                "two-region (midpoint, region 2 auto, exceedance, bracket 0.01)",
-                "two-region-quadratic",
-                {
-                    "boundary_estimate": "midpoint",
-                    "region2_model": "auto",
-                    "acquisition": "exceedance",
-                    "bracket_budget": 0.01,
-                },
-            ),
-            ("gp", "gp", {}),
+            *ONSET_ROWS,
         ],
     ),
     "supercritical-onset": (
@@ -108,42 +114,7 @@ CASES = {
                 "two-region-quadratic",
                 {"boundary_estimate": "extrapolate"},
             ),
-            (
-                "two-region (anchored, region 2 auto, exceedance)",
-                "two-region-quadratic",
-                {"region2_model": "auto", "acquisition": "exceedance"},
-            ),
-            ("two-region (anchored, region 2 gp)", "two-region-quadratic", {"region2_model": "gp"}),
-            (
-                "two-region (anchored, region 2 gp, exceedance)",
-                "two-region-quadratic",
-                {"region2_model": "gp", "acquisition": "exceedance"},
-            ),
-            (
-                "two-region (midpoint, region 2 auto, exceedance)",
-                "two-region-quadratic",
-                {
-                    "boundary_estimate": "midpoint",
-                    "region2_model": "auto",
-                    "acquisition": "exceedance",
-                },
-            ),
-            (
-                "two-region (anchored, region 2 auto, exceedance, bracket 0.01)",
-                "two-region-quadratic",
-                {"region2_model": "auto", "acquisition": "exceedance", "bracket_budget": 0.01},
-            ),
-            (
-                "two-region (midpoint, region 2 auto, exceedance, bracket 0.01)",
-                "two-region-quadratic",
-                {
-                    "boundary_estimate": "midpoint",
-                    "region2_model": "auto",
-                    "acquisition": "exceedance",
-                    "bracket_budget": 0.01,
-                },
-            ),
-            ("gp", "gp", {}),
+            *ONSET_ROWS,
         ],
     ),
     "saturating-onset": (
@@ -161,42 +132,7 @@ CASES = {
                 "two-region-quadratic",
                 {"boundary_estimate": "extrapolate"},
             ),
-            (
-                "two-region (anchored, region 2 auto, exceedance)",
-                "two-region-quadratic",
-                {"region2_model": "auto", "acquisition": "exceedance"},
-            ),
-            ("two-region (anchored, region 2 gp)", "two-region-quadratic", {"region2_model": "gp"}),
-            (
-                "two-region (anchored, region 2 gp, exceedance)",
-                "two-region-quadratic",
-                {"region2_model": "gp", "acquisition": "exceedance"},
-            ),
-            (
-                "two-region (midpoint, region 2 auto, exceedance)",
-                "two-region-quadratic",
-                {
-                    "boundary_estimate": "midpoint",
-                    "region2_model": "auto",
-                    "acquisition": "exceedance",
-                },
-            ),
-            (
-                "two-region (anchored, region 2 auto, exceedance, bracket 0.01)",
-                "two-region-quadratic",
-                {"region2_model": "auto", "acquisition": "exceedance", "bracket_budget": 0.01},
-            ),
-            (
-                "two-region (midpoint, region 2 auto, exceedance, bracket 0.01)",
-                "two-region-quadratic",
-                {
-                    "boundary_estimate": "midpoint",
-                    "region2_model": "auto",
-                    "acquisition": "exceedance",
-                    "bracket_budget": 0.01,
-                },
-            ),
-            ("gp", "gp", {}),
+            *ONSET_ROWS,
         ],
     ),
     "curved-boundary": (
