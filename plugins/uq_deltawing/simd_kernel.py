@@ -24,9 +24,12 @@ tile stays in L1 cache.
 
 from __future__ import annotations
 
+import sys
+
 import numba
 import numpy as np
 
+from uq_deltawing import hamming, kernel_common
 from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
 from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_step
 
@@ -336,3 +339,11 @@ def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
                     zh[j][i, b] = 0.0
                     fh[j][i, b] = 0.0
     return used
+
+
+#: The modules compiled into :func:`step`'s cached code (it calls
+#: :func:`~uq_deltawing.kernel_common.end_of_step` and takes :mod:`uq_deltawing.hamming`'s
+#: constants): folded into its cache stamp, as for the compiled loops, so an edit to
+#: either alone recompiles it (:func:`~uq_deltawing.kernel_common.guard_cache`).
+CACHE_DEPS = (sys.modules[__name__], kernel_common, hamming)
+CACHE_DIGEST = kernel_common.guard_cache([step], CACHE_DEPS)
