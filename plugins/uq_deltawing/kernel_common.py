@@ -148,6 +148,27 @@ def end_of_step(k, nb, z, smp, cpl, win, diverged):
     end_of_tile(k, 0, nb, z, smp, cpl, win, diverged)
 
 
+@numba.njit(inline="always", error_model="numpy")
+def substep_lanes(k, sub, NS, W, act, ham, first):  # noqa: ANN001
+    """Flag the lanes ``b < W`` of substep ``sub`` of aerodynamic step ``k`` (``NS[b]``
+    substeps per step): ``act`` (the sample takes this substep), ``ham`` (a Hamming step:
+    its fourth structural step or later), ``first`` (its first Hamming step). Returns the
+    counts of RK4-starter and Hamming lanes."""
+    n_rk = 0
+    n_ham = 0
+    for b in range(W):
+        js = k * NS[b] + sub
+        a = sub < NS[b]
+        act[b] = a
+        ham[b] = a and js >= 3
+        first[b] = js == 3
+        if a and js < 3:
+            n_rk += 1
+        if ham[b]:
+            n_ham += 1
+    return n_rk, n_ham
+
+
 @numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
 def end_of_tile(k, lo, nl, z, smp, cpl, win, diverged):
     """:func:`end_of_step` for the samples ``lo .. lo + nl - 1``, whose states are the

@@ -52,7 +52,7 @@ from uq_deltawing import cubic_kernel as ck
 from uq_deltawing import hamming, kernel_common
 from uq_deltawing import struct_kernel as sk
 from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
-from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_tile
+from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_tile, substep_lanes
 
 #: Fast-math flags of the loop: :data:`FASTMATH` without reassociation. With both
 #: reassociation and contraction LLVM rounds some lanes of a vectorized loop differently
@@ -558,18 +558,7 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                                 G0[o, l] = G0P[o, l] + w * (G0E[o, l] - G0P[o, l])
                             else:
                                 G0[o, l] = G0E[o, l]
-                n_rk = 0
-                n_ham = 0
-                for b in range(W):
-                    js = k * NS[b] + sub
-                    a = sub < NS[b]
-                    act[b] = a
-                    ham[b] = a and js >= 3
-                    first[b] = js == 3
-                    if a and js < 3:
-                        n_rk += 1
-                    if ham[b]:
-                        n_ham += 1
+                n_rk, n_ham = substep_lanes(k, sub, NS, W, act, ham, first)
                 if n_rk + n_ham == 0:
                     continue
                 if n_rk > 0:  # RK4 starter (each sample's first three structural steps)
@@ -816,18 +805,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
                     G0[o, l] = g[lo + l] * P[pn + o, l]
             # -- structure: nsub substeps with the load of step k + 1
             for sub in range(smax):
-                n_rk = 0
-                n_ham = 0
-                for b in range(W):
-                    js = k * NS[b] + sub
-                    a = sub < NS[b]
-                    act[b] = a
-                    ham[b] = a and js >= 3
-                    first[b] = js == 3
-                    if a and js < 3:
-                        n_rk += 1
-                    if ham[b]:
-                        n_ham += 1
+                n_rk, n_ham = substep_lanes(k, sub, NS, W, act, ham, first)
                 if n_rk + n_ham == 0:
                     continue
                 if n_rk > 0:  # RK4 starter (each sample's first three structural steps)

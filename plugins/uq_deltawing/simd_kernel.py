@@ -31,7 +31,7 @@ import numpy as np
 
 from uq_deltawing import hamming, kernel_common
 from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
-from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_step
+from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_step, substep_lanes
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -220,18 +220,7 @@ def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
         _gather(PP, p_prev, lo, T)
         _gather(CP, c_prev, lo, T)
         for sub in range(smax):
-            n_rk = 0
-            n_ham = 0
-            for b in range(T):
-                js = k * NS[b] + sub
-                a = sub < NS[b]
-                act[b] = a
-                ham[b] = a and js >= 3
-                first[b] = js == 3
-                if a and js < 3:
-                    n_rk += 1
-                if ham[b]:
-                    n_ham += 1
+            n_rk, n_ham = substep_lanes(k, sub, NS, T, act, ham, first)
             if n_rk + n_ham == 0:
                 continue
             if n_rk > 0:  # RK4 starter (each sample's first three structural steps)
