@@ -186,7 +186,12 @@ def _time_loop(
     number of subiterations used."""
     step = simd_kernel.step if kernel == "simd" else scalar_kernel.step
     r = cpl.D.shape[0]
-    yprev = np.zeros((smp.dt.shape[0] if substep_load == "linear" else 0, r))
+    lin = substep_load == "linear"
+    if kernel == "simd":  # (r, b): g (y_wake + D_alpha alpha), at step 0 g D_alpha alpha
+        yprev = (cpl.D[:, 0] * cpl.alpha)[:, None] * smp.g[None, :] if lin else np.zeros((0, 0))
+        yprev = np.ascontiguousarray(yprev)
+    else:  # (b, r): y_wake, zero at step 0
+        yprev = np.zeros((smp.dt.shape[0] if lin else 0, r))
     n_tiles = smp.dt.shape[0] // TILE
     P = np.zeros((n_tiles, sa.MT.shape[0], TILE))
     new = np.zeros((n_tiles, sa.p_new, TILE))
@@ -201,10 +206,7 @@ def _time_loop(
         nb = int(running[-1]) + 1
         nt = -(-nb // TILE)
         sa.product(nt, P)
-        if kernel == "simd":
-            max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win))
-        else:
-            max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win, yprev))
+        max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win, yprev))
         sa.commit(new, nt)
         nf = int(np.count_nonzero(win.failed[:nb]))
         if nf != n_failed:  # rare: clear the aerodynamic history of newly failed samples
@@ -372,11 +374,6 @@ def march(
         raise UQInputError(
             "options.substep_load", f"unknown load over the substeps {substep_load!r}",
             f"use one of {', '.join(SUBSTEP_LOADS)}",
-        )  # fmt: skip
-    if kw["substep_load"] == "linear" and kernel == "simd" and kw["loop"] == "python":
-        raise UQInputError(
-            "options.substep_load", "'linear' is not implemented in the Python step loop",
-            "use loop = 'compiled' (the default), kernel = 'scalar' or substep_load = 'hold'",
         )  # fmt: skip
     if kernel not in KERNELS:
         raise UQInputError(

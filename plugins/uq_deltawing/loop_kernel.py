@@ -692,12 +692,12 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
     (:mod:`uq_deltawing.struct_kernel`; up to :data:`~uq_deltawing.struct_kernel.MAX_MODES`
     modes, :func:`march_chunk` above that): allocates the tile state (one flat array, see
     :func:`uq_deltawing.struct_kernel.layout`) and runs :func:`_march2`; ``stats`` (4,)
-    int64 accumulates the lane counts of the profile (:data:`STATS`). ``linear``
-    (:func:`march_chunk`) runs :func:`march_chunk`, blocked above ``MAX_MODES``."""
+    int64 accumulates the lane counts of the profile (:data:`STATS`); ``linear`` as in
+    :func:`march_chunk` (the passes read the load from the tile state's ``G0`` rows, which
+    the loop sets per substep)."""
     n = smp.kl.shape[0]
-    if n > sk.MAX_MODES or linear:  # the generated code would take minutes to compile
-        blocked = n > sk.MAX_MODES
-        return march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked, stats, linear)
+    if n > sk.MAX_MODES:  # the generated code would take minutes to compile
+        return march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, True, stats, linear)
     T = TILE
     lay = sk.layout(n)
     S = np.zeros(lay["rows"] * T)
@@ -724,18 +724,21 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
     NS = np.zeros(T, dtype=np.int64)
     diverged = np.zeros(T, dtype=np.bool_)
     dims = (0.0,) * n  # its length, the mode count, selects the generated code
+    r = cpl.D.shape[0]
+    G0P, G0E = np.zeros((r if linear else 0, T)), np.zeros((r if linear else 0, T))
     return _march2(
         MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2, rows1, flags, NS,
-        diverged, dims, stats,
+        diverged, dims, stats, G0P, G0E,
     )  # fmt: skip
 
 
 @numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
 def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2, rows1, flags,
-            NS, diverged, dims, stats):  # fmt: skip
+            NS, diverged, dims, stats, G0P, G0E):  # fmt: skip
     """:func:`_march` with the substep of :mod:`uq_deltawing.struct_kernel`: ``S``, ``Fl``
     the tile state and flags, ``rows2``, ``rows1``, ``flags`` views of their blocks, ``K``
-    the derivative's constants; the same steps, masks and formulas in the same order."""
+    the derivative's constants; the same steps, masks and formulas in the same order.
+    ``G0P``, ``G0E`` (r, TILE): the load at step k and k + 1 (``linear``), else (0, TILE)."""
     alpha = cpl.alpha
     tol, max_sub = cpl.tol, cpl.max_sub
     nsub, hs, h, hU, g = smp.nsub, smp.hs, smp.h, smp.hU, smp.g
@@ -743,13 +746,15 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
     failed = win.failed
     n = kl.shape[0]
     n2 = 2 * n
-    r = cpl.D.shape[0]
+    Dm = cpl.D
+    r = Dm.shape[0]
     b_all = z_init.shape[1]
     p = n_blk * pn
     Z0, Z1, Z2, Z3, F0, F1, F2, PP, CP, zs, k1, k2, k3, fk, zn, G0, KL, CL = rows2
     HS, GH, GHU, S2, FS, NP = rows1
     first, ham, act, done = flags
     T = H.shape[0]
+    lin = G0P.shape[0] > 0
     used = 0
     for lo in range(0, b_all, T):
         nl = 0  # live samples of the tile: a prefix (most steps first)
@@ -761,6 +766,10 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
         W = nl + (nl & 1)  # even: the product takes samples in pairs
         for i in range(S.shape[0]):
             S[i] = 0.0
+        if lin:  # the load at step 0: an empty wake, the steady angle of attack
+            for o in range(r):
+                for l in range(W):
+                    G0P[o, l] = g[lo + l] * (Dm[o, 0] * alpha)
         for l in range(W):
             b = lo + l
             HS[l] = hs[b]
@@ -803,8 +812,18 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
             for o in range(r):
                 for l in range(W):
                     G0[o, l] = g[lo + l] * P[pn + o, l]
+                    if lin:
+                        G0E[o, l] = G0[o, l]
             # -- structure: nsub substeps with the load of step k + 1
             for sub in range(smax):
+                if lin:  # interpolated to the substep's end; the last one exactly k + 1
+                    for o in range(r):
+                        for l in range(W):
+                            if sub + 1 < NS[l]:
+                                w = (sub + 1) / NS[l]
+                                G0[o, l] = G0P[o, l] + w * (G0E[o, l] - G0P[o, l])
+                            else:
+                                G0[o, l] = G0E[o, l]
                 n_rk, n_ham = substep_lanes(k, sub, NS, W, act, ham, first)
                 if n_rk + n_ham == 0:
                     continue
@@ -851,6 +870,10 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
                         used = it
                 # the final value, the new derivative, the shift of the active samples
                 sk.finish(S, Fl, K, W, dims)
+            if lin:
+                for o in range(r):
+                    for l in range(W):
+                        G0P[o, l] = G0E[o, l]
             # -- guard, window statistics, saturation (at the aerodynamic step)
             end_of_tile(k, lo, nl, Z0, smp, cpl, win, diverged)
             # -- commit the new history entry (twice: the window stays contiguous)

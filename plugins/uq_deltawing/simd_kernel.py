@@ -94,7 +94,7 @@ def _scatter(dst, src, lo, L):
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
-def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
+def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win, yprev):
     """Advance samples 0..nb-1 from aerodynamic step k to k+1 (layout ``(component, b)``).
 
     ``PT`` (n_tiles, p_new + r, TILE): the wake product of step k per tile; ``new_out``
@@ -104,6 +104,13 @@ def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
     over samples runs over whole tiles (samples past ``nb`` are computed and discarded, or
     masked), so the compiled code a sample goes through does not depend on the batch.
     Returns the largest number of corrector subiterations used.
+
+    ``yprev`` (r, b): each sample's load ``g (y_wake + D_alpha alpha)`` at step k
+    (``g D_alpha alpha`` at step 0), for ``substep_load = "linear"``: substep j of S takes
+    it interpolated linearly to the substep's end, ``yprev + (j / S)(y_{k+1} - yprev)``
+    (the last one exactly ``y_{k+1}``: one substep gives the same bits; the RK4 starter's
+    stages take the substep's end value), and it is then updated to ``y_{k+1}``. Shape
+    (0, 0) (``"hold"``): every substep with the load of step k + 1.
     """
     Bn, Cy, Cu, Dm = cpl.Bn, cpl.Cy, cpl.Cu, cpl.D
     alpha, tri, coef = cpl.alpha, cpl.tri, cpl.coef
@@ -187,6 +194,9 @@ def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
     PP = np.empty((n2, T))
     CP = np.empty((n2, T))
     G0 = np.empty((n, T))
+    GP = np.empty((n, T))  # the load at step k and at k + 1 (linear)
+    GE = np.empty((n, T))
+    lin = yprev.shape[0] > 0
     KL = np.empty((n, T))
     CL = np.empty((n, T))
     HS = np.empty(T)
@@ -207,6 +217,9 @@ def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
             S2[l] = s2[b]
             FS[l] = fscale[b]
         _gather(G0, f0, lo, T)
+        if lin:
+            _gather(GP, yprev, lo, T)
+            _gather(GE, f0, lo, T)
         _gather(KL, kl, lo, T)
         _gather(CL, cl, lo, T)
         _gather(Z0, zh[0], lo, T)
@@ -220,6 +233,14 @@ def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
         _gather(PP, p_prev, lo, T)
         _gather(CP, c_prev, lo, T)
         for sub in range(smax):
+            if lin:  # interpolated to the substep's end; the last one exactly k + 1
+                for o in range(n):
+                    for l in range(T):
+                        if sub + 1 < NS[l]:
+                            w = (sub + 1) / NS[l]
+                            G0[o, l] = GP[o, l] + w * (GE[o, l] - GP[o, l])
+                        else:
+                            G0[o, l] = GE[o, l]
             n_rk, n_ham = substep_lanes(k, sub, NS, T, act, ham, first)
             if n_rk + n_ham == 0:
                 continue
@@ -316,6 +337,8 @@ def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win):
         _scatter(fh[3], F3, lo, L)
         _scatter(p_prev, PP, lo, L)
         _scatter(c_prev, CP, lo, L)
+        if lin:
+            _scatter(yprev, GE, lo, L)
     # -- guard and window statistics (at the aerodynamic step)
     diverged = np.empty(nb, dtype=np.bool_)
     end_of_step(k, nb, zh[0], smp, cpl, win, diverged)
