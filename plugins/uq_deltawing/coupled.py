@@ -93,13 +93,13 @@ def _blas_threads(n: int | None) -> Iterator[None]:
 #: about 0.75 on the imaginary axis, numerical damping ~1e-3 per cycle at 0.5).
 OMEGA_DT_MAX = 0.5
 
-#: The wake part of the load over an aerodynamic step's structural substeps: ``"hold"``
-#: (the default; every substep with the load of the step's end) or ``"linear"``
-#: (interpolated from the step's start to its end; one substep gives the same bits).
-#: ``"linear"`` runs in the scalar kernel and the compiled loop (not in the SIMD kernel's
-#: Python step loop); with it the substep count hardly moves ``rms_tip``
-#: (docs/performance.md). The default of :func:`march`'s ``substep_load``.
-SUBSTEP_LOAD = "hold"
+#: The wake part of the load over an aerodynamic step's structural substeps: ``"linear"``
+#: (the default; interpolated from the step's start to its end, so the substep count
+#: hardly moves ``rms_tip``) or ``"hold"`` (every substep with the load of the step's
+#: end: a first-order timing error of the load, the default before; docs/performance.md).
+#: One substep gives the same bits with either; every kernel and loop takes both. The
+#: default of :func:`march`'s ``substep_load``.
+SUBSTEP_LOAD = "linear"
 SUBSTEP_LOADS = ("hold", "linear")
 
 #: |qb| (deflection over thickness) beyond which a sample is declared diverged. The von
@@ -179,7 +179,7 @@ def compact_cubic(cubic: Array) -> tuple[NDArray[np.int64], Array]:
 
 def _time_loop(
     kernel: str, sa: StepAero, n_max_steps: int, state: tuple, smp: Samples, cpl: Coupling,
-    win: Window, substep_load: str = "hold",
+    win: Window, substep_load: str = SUBSTEP_LOAD,
 ) -> int:  # fmt: skip
     """The step loop of :func:`march`: per step, the tiled wake product and one kernel
     call. ``state`` is the kernel's ``(zh, fh, p_prev, c_prev)``; returns the largest
@@ -232,7 +232,12 @@ DEFAULT_LOOP = "compiled"
 
 
 def _compiled_loop(
-    sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win: Window, substep_load: str = "hold"
+    sa: StepAero,
+    state: tuple,
+    smp: Samples,
+    cpl: Coupling,
+    win: Window,
+    substep_load: str = SUBSTEP_LOAD,
 ) -> int:
     """Run :func:`uq_deltawing.loop_kernel.march_chunk` on a chunk prepared for the SIMD
     kernel; returns the most subiterations used."""
@@ -344,8 +349,7 @@ def march(
     substep_load
         The wake part of the load over a step's structural substeps: ``"hold"`` (its
         value at the step's end) or ``"linear"`` (interpolated from the step's start; the
-        same bits with one substep; not in the SIMD kernel's Python loop); ``None``
-        (default) takes :data:`SUBSTEP_LOAD`.
+        same bits with one substep); ``None`` (default) takes :data:`SUBSTEP_LOAD`.
     loop
         Time loop of the SIMD kernel: ``"compiled"`` (one compiled call per chunk) or
         ``"python"`` (one product and kernel call per step, the former path); ``None``
@@ -482,7 +486,7 @@ def _march_chunk(
     saturation_cycles: int = 5,
     saturation_floor: float = 1.0e-4,
     loop: str = "compiled",
-    substep_load: str = "hold",
+    substep_load: str = SUBSTEP_LOAD,
 ) -> MarchResult:
     """:func:`march` for one chunk of samples.
 

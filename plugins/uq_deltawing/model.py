@@ -140,15 +140,18 @@ class DeltaWingModel(Model):
         Largest ``omega_max s dt`` of one structural step, in (0, 0.7]: a sample whose
         aerodynamic step exceeds it takes ``ceil(omega_max s dt / omega_dt_max)``
         structural substeps per aerodynamic step (Hamming's method is unstable beyond
-        about 0.75 on the imaginary axis); default 0.5. With ``substep_load = "hold"``
-        ``rms_tip`` moves with the substep count (``docs/performance.md``);
-        the flutter analysis does not use it.
+        about 0.75 on the imaginary axis); default 0.5. With the default
+        ``substep_load = "linear"`` ``rms_tip`` converges in it (0.1-0.4 % from 0.25 at
+        0.5, high fidelity); with ``"hold"`` it moves with the substep count
+        (``docs/performance.md``); the flutter analysis does not use it.
     substep_load
-        The wake part of the load over those substeps: ``"hold"`` (the default, its value
-        at the step's end) or ``"linear"`` (interpolated from the step's start to its end:
-        one substep gives the same bits, and ``rms_tip`` then converges in
-        ``omega_dt_max``; ``docs/coupled.md``). ``"linear"`` runs 3-mode models in the
-        compiled loop's first structural kernel.
+        The wake part of the load over those substeps: ``"linear"`` (the default,
+        interpolated from the step's start to its end, so that ``rms_tip`` converges in
+        ``omega_dt_max``; ``docs/coupled.md``) or ``"hold"`` (its value at the step's
+        end for every substep, a first-order timing error of the load: the default
+        before numerics revision 2, kept to reproduce earlier results; it warns when a
+        sample takes substeps). With one substep both give the same bits (the paper's
+        studies and the converged wing take one).
     initial_disturbance
         Initial tip deflection over h, in the first mode shape (at rest otherwise).
     compute_flutter
@@ -202,8 +205,10 @@ class DeltaWingModel(Model):
     name = "delta-wing"
     non_result_options = ("max_steps",)
     #: 1: the plate modes from a fixed ARPACK start vector and one BLAS thread; above 4
-    #: modes the blocked structural derivative (round-off).
-    numerics_revision = 1
+    #: modes the blocked structural derivative (round-off). 2: the load interpolated over
+    #: the structural substeps by default (``substep_load = "linear"``; evaluations that
+    #: take one substep, the paper's studies among them, give the same bits).
+    numerics_revision = 2
     inputs = (
         InputSpec("thickness", "m", THICKNESS, 1e-5, 0.05, "plate thickness h"),
         InputSpec("youngs_modulus", "Pa", YOUNGS_MODULUS, 1e6, 1e12, "Young's modulus E"),
@@ -241,7 +246,7 @@ class DeltaWingModel(Model):
         subiteration_tol: float = 1e-6,
         max_subiterations: int = 10,
         omega_dt_max: float = coupled.OMEGA_DT_MAX,
-        substep_load: str = "hold",
+        substep_load: str = coupled.SUBSTEP_LOAD,
         initial_disturbance: float = 0.1,
         compute_flutter: bool = False,
         record_history: bool = False,
@@ -400,7 +405,7 @@ class DeltaWingModel(Model):
             opts.pop("time_scheme")
         if self.omega_dt_max == coupled.OMEGA_DT_MAX:
             opts.pop("omega_dt_max")
-        if self.substep_load == "hold":
+        if self.substep_load == coupled.SUBSTEP_LOAD:
             opts.pop("substep_load")
         return opts
 

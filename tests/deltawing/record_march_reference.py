@@ -6,6 +6,7 @@ numbers is a change of results).
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -26,16 +27,28 @@ PATHS = {
 }
 
 
-def march_outputs(key: str) -> Any:
+#: The load over the substeps the reference was recorded with: the 10 m/s sample takes
+#: 2 structural substeps, so it is frozen with the hold (the default before numerics
+#: revision 2; with the linear load, now the default, its ``rms_tip`` is 0.44 % lower),
+#: and the three others take one, where both give the same bits (test_omega_dt.py).
+SUBSTEP_LOAD = "hold"
+
+
+def march_outputs(key: str, substep_load: str = SUBSTEP_LOAD) -> Any:
     """The model outputs of the reference inputs along one path (kernel and loop)."""
     from uq_deltawing import coupled
-    from uq_deltawing.model import DeltaWingModel
+    from uq_deltawing.model import DeltaWingModel, SubstepLoadWarning
 
     kernel, loop = PATHS[key]
     saved = coupled.DEFAULT_LOOP
     coupled.DEFAULT_LOOP = loop
     try:
-        return DeltaWingModel(sim_time=0.2, record_history=True, kernel=kernel).evaluate(INPUTS)
+        model = DeltaWingModel(
+            sim_time=0.2, record_history=True, kernel=kernel, substep_load=substep_load
+        )
+        with warnings.catch_warnings():  # the hold is chosen on purpose here
+            warnings.simplefilter("ignore", SubstepLoadWarning)
+            return model.evaluate(INPUTS)
     finally:
         coupled.DEFAULT_LOOP = saved
 

@@ -70,6 +70,19 @@ def test_result_does_not_depend_on_the_batch(model, inputs, whole, size):
     _assert_same(_in_batches(model, inputs, size), whole)
 
 
+def test_the_default_load_is_linear_and_substeps_are_taken(model, inputs):
+    """The tests above run the default load over the substeps (linear) with substeps."""
+    assert model.substep_load == "linear"
+    assert model.march(model.prepare_inputs(inputs)).substeps.max() > 1
+
+
+def test_held_load_result_does_not_depend_on_the_batch(inputs):
+    hold = DeltaWingModel(sim_time=0.06, rms_fraction=1.0, record_history=True, substep_load="hold")
+    with pytest.warns(UserWarning):  # the SubstepLoadWarning, once per batch
+        ref = _in_batches(hold, inputs, N)
+        _assert_same(_in_batches(hold, inputs, 7), ref)
+
+
 def test_scalar_kernel_result_does_not_depend_on_the_batch(inputs):
     scalar = DeltaWingModel(sim_time=0.06, rms_fraction=1.0, record_history=True, kernel="scalar")
     ref = _in_batches(scalar, inputs, N)

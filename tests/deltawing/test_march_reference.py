@@ -2,7 +2,8 @@
 
 ``data/march_reference.npz`` holds the outputs and histories of four samples (10 to
 190 m/s: structural substeps, decay, limit cycle, large response) of the full model
-(default lattice, 0.2 s, ``record_history``) for each path, and the
+(default lattice, 0.2 s, ``record_history``, the load held over the substeps: see
+``record_march_reference.SUBSTEP_LOAD``) for each path, and the
 :func:`~uqcore.frozen.numerics_fingerprint` of the machine that recorded them. On that
 machine a refactoring that changes any bit of any step fails here; on another machine
 (other CPU kernels, BLAS or library versions) the values must agree to round-off
@@ -29,6 +30,19 @@ def test_march_matches_the_frozen_reference(key):
     assert not out.failures
     for name in NAMES:
         assert_frozen(out[name], ref[f"{key}/{name}"], recorded_on, err_msg=name)
+
+
+@pytest.mark.parametrize("key", ["compiled", "scalar"])
+def test_the_linear_load_changes_only_the_sample_with_substeps(key):
+    """The default load (linear) against the frozen hold: the same bits for the three
+    samples that take one substep, the 10 m/s one (2 substeps) 0.44 % lower."""
+    hold = march_outputs(key)
+    lin = march_outputs(key, "linear")
+    for name in NAMES:
+        for i in (1, 2, 3):
+            assert np.array_equal(lin[name][i], hold[name][i], equal_nan=True), name
+    change = lin["rms_tip"][0] / hold["rms_tip"][0] - 1.0
+    assert -0.006 < change < -0.003, change
 
 
 def test_the_reference_paths_differ_only_in_round_off():

@@ -67,8 +67,9 @@ def _scalar(w, velocity, load="linear"):
 def test_bad_substep_load_is_a_one_line_error():
     with pytest.raises(UQInputError, match="options.substep_load"):
         DeltaWingModel(substep_load="cubic")
+    assert coupled.SUBSTEP_LOAD == "linear" == DeltaWingModel().substep_load
     assert "substep_load" not in DeltaWingModel().result_options()
-    assert DeltaWingModel(substep_load="linear").cache_key() != DeltaWingModel().cache_key()
+    assert DeltaWingModel(substep_load="hold").cache_key() != DeltaWingModel().cache_key()
 
 
 def test_linear_substep_load_one_substep_same_bits():
@@ -90,36 +91,54 @@ def test_linear_substep_load_hardly_depends_on_the_substeps():
     assert np.all(d_lin < 0.25 * d_hold), (d_lin, d_hold)  # measured 0.02 and 0.22
 
 
-def test_linear_substep_load_compiled_agrees_with_scalar():
-    """The compiled loop's interpolated load is the scalar kernel's, to round-off."""
-    sc = _scalar(0.5, [12.0, 20.0])
+#: path -> (time loop, compiled loop version): every SIMD path the scalar kernel checks
+PATHS = {"compiled-v2": ("compiled", 2), "compiled-v1": ("compiled", 1), "python": ("python", 2)}
+
+
+@pytest.mark.parametrize("path", list(PATHS))
+def test_linear_substep_load_every_path_agrees_with_scalar(path, monkeypatch):
+    """The interpolated load in every SIMD path (the generated passes, the run-time loops,
+    the Python step loop) is the scalar kernel's to round-off with 3 and 2 substeps, and
+    with one substep (40 m/s) the same bits as the held load; the held load differs."""
+    from uq_deltawing import loop_kernel
+
+    loop, version = PATHS[path]
+    monkeypatch.setattr(coupled, "DEFAULT_LOOP", loop)
+    monkeypatch.setattr(loop_kernel, "VERSION", version)
+    v = [12.0, 20.0, 40.0]
+    sc = _scalar(0.5, v)
     got = {}
     for load in ("linear", "hold"):
         model = DeltaWingModel(**COARSE, omega_dt_max=0.5, substep_load=load)
-        got[load] = model.march(model.prepare_inputs({"velocity": np.array([12.0, 20.0])}))
-    assert got["linear"].substeps.tolist() == [3, 2]
-    np.testing.assert_allclose(got["linear"].rms_tip, sc.rms_tip, rtol=1e-10)
-    assert np.all(np.abs(got["linear"].rms_tip - got["hold"].rms_tip) > 1e-4 * sc.rms_tip)
+        got[load] = model.march(model.prepare_inputs({"velocity": np.array(v)}))
+    assert got["linear"].substeps.tolist() == [3, 2, 1]
+    np.testing.assert_allclose(got["linear"].rms_tip, sc.rms_tip, rtol=1e-10)  # 1.3e-15
+    scale = np.abs(sc.final_state).max()
+    np.testing.assert_allclose(got["linear"].final_state, sc.final_state, atol=1e-12 * scale)
+    assert np.array_equal(got["linear"].final_state[2], got["hold"].final_state[2])
+    assert np.all(np.abs(got["linear"].rms_tip - got["hold"].rms_tip)[:2] > 1e-3 * sc.rms_tip[:2])
 
 
-def test_linear_substep_load_not_in_the_python_loop():
-    model = DeltaWingModel(**COARSE)
-    with pytest.raises(UQInputError, match="substep_load"):
-        coupled.march(
-            model.structure, model.aero, scale=[1.0], thickness=[0.0016], velocity=[20.0],
-            force_factor=[1.0], step_length=0.01, sim_time=0.01, loop="python",
-            substep_load="linear",
-        )  # fmt: skip
+def test_linear_substep_load_many_modes_agrees_with_scalar():
+    """Above struct_kernel.MAX_MODES (the blocked derivative) too, with 2 substeps."""
+    opts = dict(COARSE, n_out_of_plane=5, sim_time=0.1, substep_load="linear")
+    v = {"velocity": np.array([12.0, 40.0])}
+    sc = DeltaWingModel(**opts, kernel="scalar")
+    simd = DeltaWingModel(**opts)
+    a, b = simd.march(simd.prepare_inputs(v)), sc.march(sc.prepare_inputs(v))
+    assert a.substeps.max() > 1
+    np.testing.assert_allclose(a.rms_tip, b.rms_tip, rtol=1e-10)
 
 
 def test_held_load_over_substeps_warns_and_the_linear_load_does_not():
+    """The warning fires only when a user picks the hold and a sample takes substeps."""
     import warnings
 
     from uq_deltawing.model import SubstepLoadWarning
 
     with pytest.warns(SubstepLoadWarning, match="options.substep_load = 'linear'"):
-        DeltaWingModel(**COARSE).evaluate({"velocity": [12.0]})
+        DeltaWingModel(**COARSE, substep_load="hold").evaluate({"velocity": [12.0]})
     with warnings.catch_warnings():
         warnings.simplefilter("error", SubstepLoadWarning)
-        DeltaWingModel(**COARSE, substep_load="linear").evaluate({"velocity": [12.0]})
-        DeltaWingModel(sim_time=0.02).evaluate({})  # the paper's lattice: one substep
+        DeltaWingModel(**COARSE).evaluate({"velocity": [12.0]})  # the default: linear
+        DeltaWingModel(**COARSE, substep_load="hold").evaluate({"velocity": [40.0]})  # one
