@@ -8,7 +8,8 @@ Run from the repository root::
     python examples/benchmarks/bench_kernel.py --fidelity high --no-table --tolerances 8
     python examples/benchmarks/bench_kernel.py --fidelity high --no-table --step-bound 6
     python examples/benchmarks/bench_kernel.py --fidelity high --no-table --step-bound 6 \
-        --substep-load linear
+        --substep-load hold
+    python examples/benchmarks/bench_kernel.py --fidelity high --no-table --cost 3
 
 In one process, the compiled loop with its first structural kernel
 (``loop_kernel.VERSION = 1``: loops over modes and monomials at run time, one pass over
@@ -32,9 +33,11 @@ modes version 2 is version 1's loop with the blocked derivative of
 :mod:`uq_deltawing.cubic_kernel`, which the profile times in its place.
 ``--step-bound N``: ``rms_tip``'s change and the cost against ``omega_dt_max`` (0.25 to
 0.7) with three corrector settings, N plates per speed and the two at +-3 sigma;
-``--substep-load linear`` with the model option ``substep_load = "linear"`` (one row
-more, 0.0625);
-then five variants side by side at 27 m/s.
+``--substep-load`` the model option ``substep_load`` of that table (default
+``"linear"``, the model's, with one row more: 0.0625; ``hold`` the former default);
+then five variants side by side at 27 m/s. ``--cost R``: the former default (hold), the
+default (linear) and one fixed corrector pass at the bounds 0.5 and 0.6 side by side, R
+rounds, at 27 m/s and over the five speeds.
 """
 
 from __future__ import annotations
@@ -457,6 +460,53 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
     print(f"(load {os.getloadavg()[0]:.1f})")
 
 
+#: (load over the substeps, omega_dt_max, subiteration_tol, max_subiterations) of
+#: ``--cost``: the former default (hold), the default (linear), the recommended
+#: high-fidelity set (linear, one fixed corrector pass) and the same at the bound 0.6.
+COST_VARIANTS = {
+    "hold 0.5 / 1e-6 (the default before)": ("hold", 0.5, 1e-6, 10),
+    "linear 0.5 / 1e-6 (default)": ("linear", 0.5, 1e-6, 10),
+    "linear 0.5 / 1 pass": ("linear", 0.5, 1e-30, 1),
+    "linear 0.6 / 1 pass": ("linear", 0.6, 1e-30, 1),
+}
+
+
+def cost(fid: str, states: int, rounds: int) -> None:
+    """The variants of :data:`COST_VARIANTS` side by side (rom, version 2, batch 64, 2 s):
+    at 27 m/s and over the studies' five speeds, each variant in turn, ``rounds`` times,
+    best of each (process CPU time), with the substeps and corrector passes taken."""
+    import warnings
+
+    from uq_deltawing.model import SubstepLoadWarning
+
+    warnings.simplefilter("ignore", SubstepLoadWarning)  # the hold is chosen on purpose
+    loop_kernel.VERSION = 2
+    models = {
+        k: DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, substep_load=ld,
+                          omega_dt_max=w, subiteration_tol=tol, max_subiterations=cap)
+        for k, (ld, w, tol, cap) in COST_VARIANTS.items()
+    }  # fmt: skip
+    for m in models.values():
+        cpu_cost(m, "compiled", 2, 1)
+    cases = {"27 m/s": [27.0], "23-31 m/s": SPEEDS}
+    best: dict[tuple[str, str], float] = {}
+    shape: dict[tuple[str, str], tuple[float, float]] = {}
+    for _ in range(rounds):
+        for case, speeds in cases.items():
+            for k, m in models.items():
+                c, res = cpu_cost(m, "compiled", 64, 1, speeds=speeds, seed=64)
+                best[case, k] = min(best.get((case, k), math.inf), c / 64 * 1e3)
+                steps, passes, nsub = per_step(res)
+                shape[case, k] = (nsub, passes)
+    print(f"\nCost, {fid} fidelity, rom {states}, batch 64 x 2 s, {rounds} rounds, best of "
+          f"each (load {os.getloadavg()[0]:.1f})\n\n| variant | speeds | substeps / step | "
+          "passes / substep | ms / realization | core-minutes, 25 000 x 2 s |\n"
+          "|---|---|---|---|---|---|")  # fmt: skip
+    for (case, k), v in best.items():
+        ns, ps = shape[case, k]
+        print(f"| {k} | {case} | {ns:.2f} | {ps:.2f} | {v:.2f} | {v * 25000 / 6e4:.2f} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--fidelity", choices=["paper", "high", "both"], default="both")
@@ -476,9 +526,11 @@ def main() -> None:
     ap.add_argument(
         "--substep-load",
         choices=["hold", "linear"],
-        default="hold",
+        default="linear",
         help="the model option substep_load of the step-bound study",
     )
+    ap.add_argument("--cost", type=int, metavar="ROUNDS", default=0,
+                    help="also the substep-load cost variants side by side, ROUNDS rounds")  # fmt: skip
     ap.add_argument("--no-table", action="store_true", help="skip the tables and profiles")
     args = ap.parse_args()
     mach = machine()
@@ -494,6 +546,8 @@ def main() -> None:
             tolerances(fid, args.states, args.tolerances)
         if args.step_bound:
             step_bound(fid, args.states, args.step_bound, args.substep_load)
+        if args.cost:
+            cost(fid, args.states, args.cost)
     if args.study:
         study(args.states, 5000, args.threads)
     print(f"\nload average at end: {os.getloadavg()}")
