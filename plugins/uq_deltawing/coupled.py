@@ -93,13 +93,13 @@ def _blas_threads(n: int | None) -> Iterator[None]:
 #: about 0.75 on the imaginary axis, numerical damping ~1e-3 per cycle at 0.5).
 OMEGA_DT_MAX = 0.5
 
-#: The wake part of the load over an aerodynamic step's structural substeps: ``"hold"``
-#: (the default; every substep with the load of the step's end) or ``"linear"``
-#: (interpolated from the step's start to its end; one substep gives the same bits).
-#: ``"linear"`` runs in the scalar kernel and the compiled loop (not in the SIMD kernel's
-#: Python step loop); with it the substep count hardly moves ``rms_tip``
-#: (docs/performance.md). The default of :func:`march`'s ``substep_load``.
-SUBSTEP_LOAD = "hold"
+#: The wake part of the load over an aerodynamic step's structural substeps: ``"linear"``
+#: (the default; interpolated from the step's start to its end, so the substep count
+#: hardly moves ``rms_tip``) or ``"hold"`` (every substep with the load of the step's
+#: end: a first-order timing error of the load, the default before; docs/performance.md).
+#: One substep gives the same bits with either; every kernel and loop takes both. The
+#: default of :func:`march`'s ``substep_load``.
+SUBSTEP_LOAD = "linear"
 SUBSTEP_LOADS = ("hold", "linear")
 
 #: |qb| (deflection over thickness) beyond which a sample is declared diverged. The von
@@ -179,14 +179,19 @@ def compact_cubic(cubic: Array) -> tuple[NDArray[np.int64], Array]:
 
 def _time_loop(
     kernel: str, sa: StepAero, n_max_steps: int, state: tuple, smp: Samples, cpl: Coupling,
-    win: Window, substep_load: str = "hold",
+    win: Window, substep_load: str = SUBSTEP_LOAD,
 ) -> int:  # fmt: skip
     """The step loop of :func:`march`: per step, the tiled wake product and one kernel
     call. ``state`` is the kernel's ``(zh, fh, p_prev, c_prev)``; returns the largest
     number of subiterations used."""
     step = simd_kernel.step if kernel == "simd" else scalar_kernel.step
     r = cpl.D.shape[0]
-    yprev = np.zeros((smp.dt.shape[0] if substep_load == "linear" else 0, r))
+    lin = substep_load == "linear"
+    if kernel == "simd":  # (r, b): g (y_wake + D_alpha alpha), at step 0 g D_alpha alpha
+        yprev = (cpl.D[:, 0] * cpl.alpha)[:, None] * smp.g[None, :] if lin else np.zeros((0, 0))
+        yprev = np.ascontiguousarray(yprev)
+    else:  # (b, r): y_wake, zero at step 0
+        yprev = np.zeros((smp.dt.shape[0] if lin else 0, r))
     n_tiles = smp.dt.shape[0] // TILE
     P = np.zeros((n_tiles, sa.MT.shape[0], TILE))
     new = np.zeros((n_tiles, sa.p_new, TILE))
@@ -201,10 +206,7 @@ def _time_loop(
         nb = int(running[-1]) + 1
         nt = -(-nb // TILE)
         sa.product(nt, P)
-        if kernel == "simd":
-            max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win))
-        else:
-            max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win, yprev))
+        max_sub = max(max_sub, step(k, nb, P, new, *state, smp, cpl, win, yprev))
         sa.commit(new, nt)
         nf = int(np.count_nonzero(win.failed[:nb]))
         if nf != n_failed:  # rare: clear the aerodynamic history of newly failed samples
@@ -230,7 +232,12 @@ DEFAULT_LOOP = "compiled"
 
 
 def _compiled_loop(
-    sa: StepAero, state: tuple, smp: Samples, cpl: Coupling, win: Window, substep_load: str = "hold"
+    sa: StepAero,
+    state: tuple,
+    smp: Samples,
+    cpl: Coupling,
+    win: Window,
+    substep_load: str = SUBSTEP_LOAD,
 ) -> int:
     """Run :func:`uq_deltawing.loop_kernel.march_chunk` on a chunk prepared for the SIMD
     kernel; returns the most subiterations used."""
@@ -342,8 +349,7 @@ def march(
     substep_load
         The wake part of the load over a step's structural substeps: ``"hold"`` (its
         value at the step's end) or ``"linear"`` (interpolated from the step's start; the
-        same bits with one substep; not in the SIMD kernel's Python loop); ``None``
-        (default) takes :data:`SUBSTEP_LOAD`.
+        same bits with one substep); ``None`` (default) takes :data:`SUBSTEP_LOAD`.
     loop
         Time loop of the SIMD kernel: ``"compiled"`` (one compiled call per chunk) or
         ``"python"`` (one product and kernel call per step, the former path); ``None``
@@ -372,11 +378,6 @@ def march(
         raise UQInputError(
             "options.substep_load", f"unknown load over the substeps {substep_load!r}",
             f"use one of {', '.join(SUBSTEP_LOADS)}",
-        )  # fmt: skip
-    if kw["substep_load"] == "linear" and kernel == "simd" and kw["loop"] == "python":
-        raise UQInputError(
-            "options.substep_load", "'linear' is not implemented in the Python step loop",
-            "use loop = 'compiled' (the default), kernel = 'scalar' or substep_load = 'hold'",
         )  # fmt: skip
     if kernel not in KERNELS:
         raise UQInputError(
@@ -485,7 +486,7 @@ def _march_chunk(
     saturation_cycles: int = 5,
     saturation_floor: float = 1.0e-4,
     loop: str = "compiled",
-    substep_load: str = "hold",
+    substep_load: str = SUBSTEP_LOAD,
 ) -> MarchResult:
     """:func:`march` for one chunk of samples.
 
