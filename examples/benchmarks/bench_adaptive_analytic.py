@@ -21,7 +21,7 @@ and mean width of the surrogate's 95% interval (``statistic_intervals``) for P_e
 
 Run:  python examples/benchmarks/bench_adaptive_analytic.py [--designs 20] [--mc 40000]
       [--models subcritical-onset ...] [--methods LABEL-SUBSTRING ...] [--cache DIR]
-      [--only LHS|adaptive]
+      [--only LHS|adaptive] [--gp-loo closed-form|refit]
 
 ``--cache DIR`` keeps each final design (X, y) in ``DIR`` and reuses it on the next run:
 valid only while ``suggest`` is unchanged (use it to remeasure ``statistic_intervals``).
@@ -37,6 +37,7 @@ import warnings
 import numpy as np
 from scipy import stats
 from scipy.stats import qmc
+from uq_surrogates import regions
 from uq_surrogates.regions import adaptive_initial_size
 
 import uqcore
@@ -223,6 +224,20 @@ CASES = {
                     "acquisition": "exceedance",
                 },
             ),
+            (
+                "change-surface (extrapolate, region 2 auto)",
+                "change-surface",
+                {"boundary_estimate": "extrapolate", "region2_model": "auto"},
+            ),
+            (
+                "change-surface (extrapolate, region 2 auto, exceedance)",
+                "change-surface",
+                {
+                    "boundary_estimate": "extrapolate",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                },
+            ),
             ("gp", "gp", {}),
         ],
     ),
@@ -268,6 +283,8 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, c
             adaptive,
         )
     )
+    if regions.GP_LOO_DEFAULT != "closed-form":  # the designs of another "auto"
+        key += regions.GP_LOO_DEFAULT
     path = None
     if cache is not None and adaptive:
         path = f"{cache}/{hashlib.sha1(key.encode()).hexdigest()[:16]}.npz"
@@ -306,7 +323,14 @@ def main() -> None:
     ap.add_argument("--cache", default=None, help="directory of saved adaptive designs")
     ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
+    ap.add_argument(
+        "--gp-loo",
+        choices=regions.GP_LOO,
+        default=regions.GP_LOO_DEFAULT,
+        help='the Gaussian process\'s leave-one-out in region2_model = "auto"',
+    )
     args = ap.parse_args()
+    regions.GP_LOO_DEFAULT = args.gp_loo
     INITIAL.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     if args.cache:
         import os

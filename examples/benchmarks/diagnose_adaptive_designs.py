@@ -26,7 +26,7 @@ from uqcore.params import RandomParameter
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("model", choices=["subcritical-onset", "curved-boundary"])
+    ap.add_argument("model", choices=["subcritical-onset", "curved-boundary", "boundary-4d"])
     ap.add_argument("method", help="a label of bench_adaptive_analytic.CASES[model]")
     ap.add_argument("--designs", type=int, default=20)
     ap.add_argument("--mc", type=int, default=40_000)

@@ -120,6 +120,49 @@ class GaussianProcess(Surrogate):
             self._gpr = gpr
         return gpr
 
+    def leave_one_out(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Closed-form leave-one-out mean and sd at the training points (hyperparameters fixed).
+
+        Rasmussen & Williams (2006), eqs. 5.10-5.12: with ``K`` the kernel matrix of the
+        fit (nugget on its diagonal) and ``v`` the outputs less their mean, the
+        prediction of ``v_i`` from the other points is ``v_i - [K^-1 v]_i / [K^-1]_ii``
+        and its variance ``1 / [K^-1]_ii``, from one Cholesky factor. The constant the
+        fit subtracts (``normalize_y``: the outputs' mean and std) is each fold's own, as
+        a refit on the other points would take it, so ``y_i`` does not leak into its own
+        prediction; a linear trend in the kernel (``"matern52+linear"``) is part of
+        ``K`` and so is refitted in every fold exactly. Equal to refitting on each fold
+        with these hyperparameters and inputs scaled as in this fit. The sd is of the
+        latent function (the nugget taken off), as :meth:`predict` returns it.
+
+        Returns
+        -------
+        mean, sd
+            Arrays of the training points' length.
+        """
+        from scipy.linalg import cho_factor, cho_solve
+
+        gpr = self._fitted_regressor()
+        Z, y = self.Z_train_, np.asarray(self.y_train_, dtype=float)
+        n = len(y)
+        if n < 3:
+            raise ValueError("leave-one-out needs at least 3 training points")
+        K = gpr.kernel_(Z)
+        K[np.diag_indices_from(K)] += float(self.nugget)
+        factor = cho_factor(K, lower=True)
+        Kinv = cho_solve(factor, np.eye(n))
+        d = np.diag(Kinv)
+        total, total2 = y.sum(), (y * y).sum()
+        m = (total - y) / (n - 1)  # each fold's output mean and (ddof 0) std
+        var_fold = np.maximum((total2 - y * y) / (n - 1) - m * m, 0.0)
+        s = np.sqrt(var_fold)
+        s = np.where(s > 0, s, 1.0)  # as scikit-learn's normalize_y takes a constant
+        # fold i's normalized outputs are (y - m_i) / s_i; the formula does not use v_i
+        a = Kinv @ y  # [K^-1 y]
+        b = Kinv.sum(axis=1)  # [K^-1 1]
+        mean = y - (a - m * b) / d
+        sd = s * np.sqrt(np.maximum(1.0 / d - float(self.nugget), 0.0))
+        return mean, sd
+
     def predict(self, X: ArrayLike, return_std: bool = False):
         """Posterior mean at ``X``; with ``return_std`` also the posterior standard deviation."""
         X = check_predict_data(self, X)

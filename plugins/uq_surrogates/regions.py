@@ -226,16 +226,62 @@ def check_region2_model(value: object) -> str:
 
 
 GP2_KERNEL = "matern52+linear"  # region 2's Gaussian process: a trend, so it extrapolates
+GP_LOO = ("closed-form", "refit")  # how "auto" gets the Gaussian process's leave-one-out
+GP_LOO_DEFAULT = "closed-form"  # the one ``region2_choice`` uses (benchmarks switch it)
+_LAST_GP: list = []  # the last region2_gp fit (its data's bytes, the model): "auto" then fit
 
 
 def region2_gp(X: NDArray[np.float64], y: NDArray[np.float64]) -> Surrogate:
-    """Region 2's Gaussian process (kernel :data:`GP2_KERNEL`) fitted to its distinct points."""
+    """Region 2's Gaussian process (kernel :data:`GP2_KERNEL`) fitted to its distinct points.
+
+    The last fit is remembered (keyed by the data's bytes, returned as a copy), so that
+    the region-2 model "auto" chose is not fitted twice.
+    """
+    import copy
+
     from uq_surrogates.gp import GaussianProcess
 
     Xu, idx = np.unique(X, axis=0, return_index=True)
+    yu = np.asarray(y, dtype=float)[idx]
+    key = (Xu.shape, Xu.tobytes(), yu.tobytes())
+    if _LAST_GP and _LAST_GP[0] == key:
+        return copy.deepcopy(_LAST_GP[1])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return GaussianProcess(kernel=GP2_KERNEL).fit(Xu, y[idx])
+        model = GaussianProcess(kernel=GP2_KERNEL).fit(Xu, yu)
+    _LAST_GP[:] = [key, copy.deepcopy(model)]
+    return model
+
+
+def region2_gp_loo(
+    X: NDArray[np.float64], y: NDArray[np.float64], method: str = "closed-form"
+) -> NDArray[np.float64]:
+    """Leave-one-out predictions at ``X`` of :func:`region2_gp`, one per row.
+
+    ``"closed-form"``: the fit to all distinct points and its closed-form leave-one-out
+    (:meth:`GaussianProcess.leave_one_out`, Rasmussen & Williams 2006 eq. 5.12: the
+    hyperparameters of the full fit, one Cholesky); ``"refit"``: the hyperparameters
+    refitted in every fold. A row whose point is repeated is predicted by the fit with
+    its twin (the fold keeps it).
+    """
+    if method not in GP_LOO:
+        raise UQInputError(
+            "gp_loo", f"unknown method {method!r}", f"use one of {', '.join(GP_LOO)}"
+        )
+    if method == "refit":
+        out = np.empty(len(y))
+        for i in range(len(y)):
+            keep = np.arange(len(y)) != i
+            out[i] = region2_gp(X[keep], y[keep]).predict(X[i : i + 1])[0]
+        return out
+    model = region2_gp(X, y)
+    Xu, inverse, counts = np.unique(X, axis=0, return_inverse=True, return_counts=True)
+    inverse = np.ravel(inverse)
+    loo, _ = model.leave_one_out()  # rows of Xu (the model's training order)
+    out = np.asarray(model.predict(X), dtype=float)
+    single = counts[inverse] == 1
+    out[single] = loo[inverse[single]]
+    return out
 
 
 def region2_choice(
@@ -244,16 +290,20 @@ def region2_choice(
     X: NDArray[np.float64],
     y: NDArray[np.float64],
     weights: NDArray[np.float64],
+    gp_loo: str | None = None,
 ) -> str:
     """The region-2 model for ``region2_model = choice``: "quadratic", "square" or "gp".
 
     ``"auto"`` compares the leave-one-out error (in output units, weighted sum of squares)
     on the region's points of the polynomial of ``degree`` in ``y``, the one in ``y |y|``
-    and the Gaussian process of :func:`region2_gp` (its hyperparameters refitted in every
-    fold, as the polynomials are), and keeps the smallest; the plain polynomial on ties
-    and when a fold would leave fewer points than its coefficients (no choice can be
-    made on the same folds), and the Gaussian process only where every fold keeps at
-    least three distinct points.
+    and the Gaussian process of :func:`region2_gp`, and keeps the smallest; the plain
+    polynomial on ties and when a fold would leave fewer points than its coefficients (no
+    choice can be made on the same folds), and the Gaussian process only where every fold
+    keeps at least three distinct points. The polynomials are refitted in every fold (a
+    linear solve); the Gaussian process's leave-one-out is by ``gp_loo``
+    (:func:`region2_gp_loo`): by default in closed form with the hyperparameters of the
+    fit to all the points, ``"refit"`` optimizes them again in every fold (``None``:
+    :data:`GP_LOO_DEFAULT`).
     """
     from uq_surrogates.quadratic import QuadraticResponseSurface
 
@@ -267,15 +317,15 @@ def region2_choice(
         names.append("gp")
     errors = {}
     for name in names:
-        residuals = np.empty(len(y))
-        for i in range(len(y)):
-            keep = np.arange(len(y)) != i
-            if name == "gp":
-                model = region2_gp(X[keep], y[keep])
-            else:
+        if name == "gp":
+            residuals = region2_gp_loo(X, y, gp_loo or GP_LOO_DEFAULT) - y
+        else:
+            residuals = np.empty(len(y))
+            for i in range(len(y)):
+                keep = np.arange(len(y)) != i
                 model = QuadraticResponseSurface(degree=degree, squared=name == "square")
                 model.fit(X[keep], y[keep], sample_weight=weights[keep])
-            residuals[i] = model.predict(X[i : i + 1])[0] - y[i]
+                residuals[i] = model.predict(X[i : i + 1])[0] - y[i]
         errors[name] = float(np.sum(weights * residuals**2))
     return min(errors, key=lambda name: errors[name])  # first on ties: the quadratic
 

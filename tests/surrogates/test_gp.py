@@ -41,3 +41,31 @@ def test_physical_scale_inputs():
 def test_unknown_kernel():
     with pytest.raises(UQInputError, match="rbf, matern32, matern52"):
         GaussianProcess(kernel="cubic").fit(np.ones((4, 1)) * np.arange(4)[:, None], np.ones(4))
+
+
+@pytest.mark.parametrize("kernel", ["matern52", "matern52+linear"])
+def test_closed_form_leave_one_out_equals_refits_with_fixed_hyperparameters(kernel):
+    """R&W eqs. 5.10-5.12 from one Cholesky == n explicit refits (same theta, scaling)."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+
+    rng = np.random.default_rng(3)
+    X = rng.normal(1.0, 0.1, (14, 3))
+    y = np.sqrt(np.maximum(4.0 * (X[:, 0] - 0.95) + X[:, 1] ** 2, 0.0)) + 0.3 * X[:, 2]
+    gp = GaussianProcess(kernel=kernel, nugget=1e-8, n_restarts_optimizer=0).fit(X, y)
+    mean, sd = gp.leave_one_out()
+    kernel_ = gp._fitted_regressor().kernel_
+    ref_mean, ref_sd = np.empty(len(y)), np.empty(len(y))
+    for i in range(len(y)):
+        keep = np.arange(len(y)) != i
+        fold = GaussianProcessRegressor(
+            kernel=kernel_, alpha=1e-8, normalize_y=True, optimizer=None
+        ).fit(gp.Z_train_[keep], y[keep])
+        m, s = fold.predict(gp.Z_train_[i : i + 1], return_std=True)
+        ref_mean[i], ref_sd[i] = m[0], s[0]
+    scale = np.ptp(y)
+    np.testing.assert_allclose(mean, ref_mean, rtol=0, atol=1e-10 * scale)
+    np.testing.assert_allclose(sd, ref_sd, rtol=0, atol=1e-10 * scale)
+    # not a copy of the fit: each point left out is predicted with an error, and its
+    # own output does not enter (no leak through the fit's normalizing mean)
+    assert np.abs(mean - y).max() > 1e-3 * scale
+    assert (sd > 0).all()
