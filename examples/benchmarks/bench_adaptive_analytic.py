@@ -238,6 +238,25 @@ CASES = {
                     "acquisition": "exceedance",
                 },
             ),
+            (
+                "change-surface (extrapolate, branch, region 2 auto)",
+                "change-surface",
+                {
+                    "boundary_estimate": "extrapolate",
+                    "branch_boundary": True,
+                    "region2_model": "auto",
+                },
+            ),
+            (
+                "change-surface (extrapolate, branch, region 2 auto, exceedance)",
+                "change-surface",
+                {
+                    "boundary_estimate": "extrapolate",
+                    "branch_boundary": True,
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                },
+            ),
             ("gp", "gp", {}),
         ],
     ),

@@ -51,7 +51,7 @@ from uq_surrogates.regions import (
     region2_gp,
 )
 from uqcore.errors import UQInputError
-from uqcore.options import as_choice, as_float, as_int
+from uqcore.options import as_bool, as_choice, as_float, as_int
 from uqcore.surrogate import Surrogate
 
 BOUNDARIES = ("power-law", "classifier")
@@ -122,6 +122,14 @@ class ChangeSurface(TwoRegionSurrogate):
         ``None`` (default) or a probability: bisect the disputed probability that decides
         an exceedance before any other rule while it exceeds this, as in
         :class:`~uq_surrogates.two_region.TwoRegionQuadratic`.
+    branch_boundary
+        With ``boundary_estimate = "extrapolate"`` in n-D: where the region-2 branch
+        squared, fitted by a polynomial ``g`` to ``y |y|`` on the region-2 runs, separates
+        the runs (``g > threshold^2`` on every region-2 run, ``<=`` on every region-1
+        run), the boundary is its level set ``g = threshold^2`` (past a supercritical
+        onset ``y^2`` grows linearly with the distance to the boundary, so the region-2
+        values locate the boundary's shape, not only its level); elsewhere the boundary
+        of ``boundary``, as without it. Default ``False``.
 
     Attributes
     ----------
@@ -153,6 +161,7 @@ class ChangeSurface(TwoRegionSurrogate):
         region2_model: str = "quadratic",
         acquisition: str = "boundary",
         bracket_budget: float | None = None,
+        branch_boundary: bool = False,
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -169,6 +178,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.region2_model = region2_model
         self.acquisition = acquisition
         self.bracket_budget = bracket_budget
+        self.branch_boundary = branch_boundary
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -198,7 +208,20 @@ class ChangeSurface(TwoRegionSurrogate):
         return ((F - self.fcenter_) / self.fscale_) @ self.direction_
 
     def _signed_score(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        branch = getattr(self, "branch_", None)
+        if branch is not None:  # the region-2 branch's level set (branch_boundary)
+            return branch.predict(X) - self.threshold_ * abs(self.threshold_)
         return self.side_ * (self._decision(self._coords(X)) - self.level_)
+
+    def _branch_anchors(
+        self, V1: NDArray[np.float64], V2: NDArray[np.float64], weight: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Anchors on the branch boundary: bisection between each region-1 run and its
+        nearest region-2 run (as the classifier boundary's)."""
+        nearest = np.argmin(((V1[:, None, :] - V2[None, :, :]) ** 2).sum(axis=2), axis=1)
+        Va, ok = bisect_level(lambda V: self._signed_score(self._physical(V)), V1, V2[nearest], 0.0)
+        Va = Va[ok] if ok.any() else Va
+        return self._physical(Va), np.full(len(Va), weight / len(Va))
 
     def _boundary_side(self, X: NDArray[np.float64]) -> NDArray[np.bool_]:
         return self._signed_score(X) > 0
@@ -252,6 +275,8 @@ class ChangeSurface(TwoRegionSurrogate):
         V = self._coords(X)
         V1, V2 = V[~region2], V[region2]
         t = self.level_
+        if getattr(self, "branch_", None) is not None:
+            return self._branch_anchors(V1, V2, float(self.anchor_weight))
         if self.boundary == "power-law":
             Va = V1 - (V1 @ self.direction_ - t)[:, None] * self.direction_
         else:
@@ -271,6 +296,7 @@ class ChangeSurface(TwoRegionSurrogate):
         as_choice(self.classifier, "surrogate.classifier", CLASSIFIERS)
         as_int(self.classifier_degree, "surrogate.classifier_degree", low=1, high=10)
         as_float(self.C, "surrogate.C", low=0.0, low_open=True)
+        as_bool(self.branch_boundary, "surrogate.branch_boundary")
         names = self.region_models
         names = [names] if isinstance(names, str) else names
         if not isinstance(names, (list, tuple)) or not all(isinstance(n, str) for n in names):
@@ -421,8 +447,18 @@ class ChangeSurface(TwoRegionSurrogate):
         self.n_misclassified_ = int(result.n_misclassified)
         if self.boundary == "power-law":
             self._power_law_report()
+        self.branch_ = None
+        if estimate == "extrapolate" and bool(self.branch_boundary) and d > 1:
+            g = extrapolation.model.predict(X) - extrapolation.target
+            if (g[region2] > 0).all() and (g[~region2] <= 0).all():
+                self.branch_ = extrapolation.model  # it separates the runs: the boundary
 
-        Xa, wa = anchors(self.level_) if w_anchor > 0 else (np.empty((0, d)), np.empty(0))
+        if self.branch_ is not None and w_anchor > 0:
+            Xa, wa = self._branch_anchors(V1, V2, w_anchor)
+        elif w_anchor > 0:
+            Xa, wa = anchors(self.level_)
+        else:
+            Xa, wa = np.empty((0, d)), np.empty(0)
         models = []
         for k, (name, params) in enumerate(specs):
             mask = region2 if k else ~region2
@@ -527,6 +563,14 @@ class ChangeSurface(TwoRegionSurrogate):
         if self.single_region_:
             return {"kind": "none", "region": int(self.single_region_)}
         side = "above" if self.side_ > 0 else "below"
+        if getattr(self, "branch_", None) is not None:
+            return {
+                "kind": "branch",
+                "equation": "g(x) = threshold * |threshold|, g the region-2 fit of y |y|",
+                "threshold": float(self.threshold_),
+                "degree": int(self.branch_.degree),
+                "region2_side": "above",
+            }
         if self.boundary == "power-law":
             return {
                 "kind": "power-law",

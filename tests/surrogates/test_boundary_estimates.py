@@ -82,3 +82,48 @@ def test_json_round_trip_keeps_the_estimate(surrogate, tmp_path):
     assert loaded.get_params()["boundary_estimate"] == "extrapolate"
     grid = np.linspace(0.8, 1.3, 11)[:, None]
     np.testing.assert_array_equal(loaded.predict(grid), s.predict(grid))
+
+
+def test_branch_boundary_locates_a_curved_4d_supercritical_onset(tmp_path):
+    """boundary-4d (y = sqrt(m), m quadratic): the region-2 branch squared is exact, so
+    its level set is the boundary; the fixed-direction hyperplane misclassifies several
+    times more probability. A jump's extrapolated branch does not separate the runs and
+    the option leaves its boundary alone."""
+    from scipy.stats import norm, qmc
+
+    model = uqcore.load_model("boundary-4d")
+    X = 1.0 + 0.1 * norm.ppf(qmc.LatinHypercube(d=4, seed=3).random(60))
+    y = model.evaluate({f"x{i + 1}": X[:, i] for i in range(4)})["y"]
+    assert (y > 0.05).sum() >= 16  # region 2 determines a 4-D quadratic in y|y|
+    X_mc = 1.0 + 0.1 * np.random.default_rng(0).standard_normal((20000, 4))
+    true2 = model.margin(X_mc) > 0
+    params = {"boundary_estimate": "extrapolate", "region2_model": "square"}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        plain = uqcore.load_surrogate("change-surface", **params).fit(X, y)
+        branch = uqcore.load_surrogate("change-surface", branch_boundary=True, **params)
+        branch.fit(X, y)
+    wrong_plain = np.mean((plain.region_of(X_mc) == 2) != true2)
+    wrong_branch = np.mean((branch.region_of(X_mc) == 2) != true2)
+    assert branch.boundary_info()["kind"] == "branch"
+    assert wrong_branch < 0.01 < 0.05 < wrong_plain
+    exact = model.exceedance(0.5, [_normal(n) for n in model.input_names()])
+    assert abs(np.mean(branch.predict(X_mc) > 0.5) - exact) < 0.01
+    branch.save(tmp_path / "cs.json")
+    again = uqcore.Surrogate.load(tmp_path / "cs.json")
+    np.testing.assert_array_equal(again.predict(X_mc[:500]), branch.predict(X_mc[:500]))
+    # a jump: the branch, extrapolated, stays above the threshold past the boundary
+    jump = uqcore.load_model("boundary-4d", onset="jump")
+    yj = jump.evaluate({f"x{i + 1}": X[:, i] for i in range(4)})["y"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sj = uqcore.load_surrogate("change-surface", branch_boundary=True, **params).fit(X, yj)
+    assert sj.boundary_info()["kind"] == "power-law"
+    with pytest.raises(UQInputError, match=r"^surrogate\.branch_boundary: "):
+        uqcore.load_surrogate("change-surface", branch_boundary="yes").fit(X, y)
+
+
+def _normal(name):
+    from uqcore.params import RandomParameter
+
+    return RandomParameter(name, "normal", {"mean": 1.0, "std": 0.1})

@@ -209,3 +209,27 @@ def test_region2_model_round_trips_and_is_validated():
     np.testing.assert_array_equal(again.predict(X), s.predict(X))
     with pytest.raises(UQInputError, match=r"^surrogate\.region2_model: "):
         uqcore.load_surrogate("two-region-quadratic", region2_model="cubic").fit(X, y)
+
+
+def test_region2_gp_leave_one_out_closed_form_and_refit():
+    """'auto''s GP leave-one-out: closed form (full-fit hyperparameters) near the refit's
+    on a smooth branch, a repeated point predicted by its twin, the method validated."""
+    from uq_surrogates.regions import region2_choice, region2_gp_loo
+
+    x = np.linspace(1.0, 1.3, 9)
+    y = 1.0 + np.tanh((x - 1.15) / 0.05) + 4.0 * (x - 1.0)
+    X = np.vstack([x[:, None], [[x[4]]]])  # the middle point twice (an anchor, say)
+    y = np.append(y, y[4])
+    closed = region2_gp_loo(X, y, "closed-form")
+    refit = region2_gp_loo(X, y, "refit")
+    assert closed[4] == pytest.approx(y[4], abs=1e-6)  # its twin stays in the fold
+    assert closed[-1] == pytest.approx(y[4], abs=1e-6)
+    inner = np.arange(1, 8)
+    assert np.abs(closed - y)[inner].max() > 1e-3  # a genuine leave-one-out
+    scale = np.ptp(y)
+    assert np.abs(closed - refit)[inner].max() < 0.1 * scale
+    w = np.ones(len(y))
+    assert region2_choice("auto", 2, X, y, w, "closed-form") == "gp"
+    assert region2_choice("auto", 2, X, y, w, "refit") == "gp"
+    with pytest.raises(UQInputError, match=r"^gp_loo: "):
+        region2_gp_loo(X, y, "exact")
