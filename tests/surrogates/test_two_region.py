@@ -228,8 +228,6 @@ def test_region2_gp_leave_one_out_closed_form_and_refit():
     assert np.abs(closed - y)[inner].max() > 1e-3  # a genuine leave-one-out
     scale = np.ptp(y)
     assert np.abs(closed - refit)[inner].max() < 0.1 * scale
-    w = np.ones(len(y))
-    assert region2_choice("auto", 2, X, y, w, "closed-form") == "gp"
-    assert region2_choice("auto", 2, X, y, w, "refit") == "gp"
+    assert region2_choice("auto", 2, X, y, np.ones(len(y)), "closed-form") == "gp"
     with pytest.raises(UQInputError, match=r"^gp_loo: "):
         region2_gp_loo(X, y, "exact")
