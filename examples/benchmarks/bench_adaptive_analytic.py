@@ -302,8 +302,6 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, c
             adaptive,
         )
     )
-    if regions.GP_LOO_DEFAULT != "closed-form":  # the designs of another "auto"
-        key += regions.GP_LOO_DEFAULT
     path = None
     if cache is not None and adaptive:
         path = f"{cache}/{hashlib.sha1(key.encode()).hexdigest()[:16]}.npz"
@@ -345,11 +343,10 @@ def main() -> None:
     ap.add_argument(
         "--gp-loo",
         choices=regions.GP_LOO,
-        default=regions.GP_LOO_DEFAULT,
-        help='the Gaussian process\'s leave-one-out in region2_model = "auto"',
+        default="closed-form",
+        help='region2_loo of the rows with region2_model = "auto"',
     )
     args = ap.parse_args()
-    regions.GP_LOO_DEFAULT = args.gp_loo
     INITIAL.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     if args.cache:
         import os
@@ -373,6 +370,8 @@ def main() -> None:
         for label, surrogate, params in methods:
             if args.methods and not any(m in label for m in args.methods):
                 continue
+            if params.get("region2_model") == "auto" and args.gp_loo != "closed-form":
+                params = {**params, "region2_loo": args.gp_loo}
             for adaptive in (False, True):
                 if args.only and args.only != ("adaptive" if adaptive else "LHS"):
                     continue

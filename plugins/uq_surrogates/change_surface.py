@@ -44,6 +44,7 @@ from uq_surrogates.regions import (
     check_acquisition,
     check_boundary_estimate,
     check_bracket_budget,
+    check_region2_loo,
     check_region2_model,
     committee_votes,
     fallback_degree,
@@ -122,6 +123,11 @@ class ChangeSurface(TwoRegionSurrogate):
         ``None`` (default) or a probability: bisect the disputed probability that decides
         an exceedance before any other rule while it exceeds this, as in
         :class:`~uq_surrogates.two_region.TwoRegionQuadratic`.
+    region2_loo
+        How ``"auto"`` gets the Gaussian process's leave-one-out error: ``"closed-form"``
+        (default; Rasmussen & Williams eq. 5.12 with the hyperparameters of the fit to all
+        the region-2 runs, one Cholesky) or ``"refit"`` (the hyperparameters optimized
+        again in every fold, about ten times the cost in 4-D).
     branch_boundary
         With ``boundary_estimate = "extrapolate"`` in n-D: where the region-2 branch
         squared, fitted by a polynomial ``g`` to ``y |y|`` on the region-2 runs, separates
@@ -162,6 +168,7 @@ class ChangeSurface(TwoRegionSurrogate):
         acquisition: str = "boundary",
         bracket_budget: float | None = None,
         branch_boundary: bool = False,
+        region2_loo: str = "closed-form",
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -179,6 +186,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.acquisition = acquisition
         self.bracket_budget = bracket_budget
         self.branch_boundary = branch_boundary
+        self.region2_loo = region2_loo
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -290,6 +298,7 @@ class ChangeSurface(TwoRegionSurrogate):
         """The shared two-region checks, known boundary and classifier, regional models."""
         check_region_params(self)
         check_region2_model(self.region2_model)
+        check_region2_loo(self.region2_loo)
         check_acquisition(self.acquisition)
         check_bracket_budget(self.bracket_budget)
         as_choice(self.boundary, "surrogate.boundary", BOUNDARIES)
@@ -470,7 +479,7 @@ class ChangeSurface(TwoRegionSurrogate):
             choice = self.region2_model
             if k == 1 and choice == "auto" and name == "quadratic":
                 degree = fallback_degree(len(yk), d, int(params.get("degree", 2)))
-                choice = region2_choice(choice, degree, Xk, yk, wk)
+                choice = region2_choice(choice, degree, Xk, yk, wk, self.region2_loo)
             if k == 1 and choice == "gp" and len(np.unique(Xk, axis=0)) >= 2:
                 models.append(region2_gp(Xk, yk))
                 continue

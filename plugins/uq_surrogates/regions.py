@@ -214,6 +214,17 @@ def check_bracket_budget(value: object) -> float | None:
     return budget
 
 
+def check_region2_loo(value: object) -> str:
+    """Validate the ``region2_loo`` parameter (one of :data:`GP_LOO`)."""
+    if value not in GP_LOO:
+        raise UQInputError(
+            "surrogate.region2_loo",
+            f"unknown leave-one-out {value!r}",
+            f"use one of {', '.join(GP_LOO)}",
+        )
+    return str(value)
+
+
 def check_region2_model(value: object) -> str:
     """Validate the ``region2_model`` parameter (one of :data:`REGION2_MODELS`)."""
     if value not in REGION2_MODELS:
@@ -227,7 +238,6 @@ def check_region2_model(value: object) -> str:
 
 GP2_KERNEL = "matern52+linear"  # region 2's Gaussian process: a trend, so it extrapolates
 GP_LOO = ("closed-form", "refit")  # how "auto" gets the Gaussian process's leave-one-out
-GP_LOO_DEFAULT = "closed-form"  # the one ``region2_choice`` uses (benchmarks switch it)
 _LAST_GP: list = []  # the last region2_gp fit (its data's bytes, the model): "auto" then fit
 
 
@@ -290,7 +300,7 @@ def region2_choice(
     X: NDArray[np.float64],
     y: NDArray[np.float64],
     weights: NDArray[np.float64],
-    gp_loo: str | None = None,
+    gp_loo: str = "closed-form",
 ) -> str:
     """The region-2 model for ``region2_model = choice``: "quadratic", "square" or "gp".
 
@@ -302,8 +312,8 @@ def region2_choice(
     keeps at least three distinct points. The polynomials are refitted in every fold (a
     linear solve); the Gaussian process's leave-one-out is by ``gp_loo``
     (:func:`region2_gp_loo`): by default in closed form with the hyperparameters of the
-    fit to all the points, ``"refit"`` optimizes them again in every fold (``None``:
-    :data:`GP_LOO_DEFAULT`).
+    fit to all the points, ``"refit"`` optimizes them again in every fold (the
+    surrogates' ``region2_loo``).
     """
     from uq_surrogates.quadratic import QuadraticResponseSurface
 
@@ -318,7 +328,7 @@ def region2_choice(
     errors = {}
     for name in names:
         if name == "gp":
-            residuals = region2_gp_loo(X, y, gp_loo or GP_LOO_DEFAULT) - y
+            residuals = region2_gp_loo(X, y, gp_loo) - y
         else:
             residuals = np.empty(len(y))
             for i in range(len(y)):

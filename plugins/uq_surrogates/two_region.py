@@ -26,6 +26,7 @@ from uq_surrogates.regions import (
     check_acquisition,
     check_boundary_estimate,
     check_bracket_budget,
+    check_region2_loo,
     check_region2_model,
     fallback_degree,
     region2_choice,
@@ -76,6 +77,11 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         boundary's bracket before any other rule while the probability in it whose region
         decides an exceedance at the given levels exceeds this (that mass bounds the
         boundary's error in ``P(y > L)``; e.g. 0.01 for a goal of 0.02).
+    region2_loo
+        How ``"auto"`` gets the Gaussian process's leave-one-out error: ``"closed-form"``
+        (default; Rasmussen & Williams eq. 5.12 with the hyperparameters of the fit to all
+        the region-2 runs, one Cholesky) or ``"refit"`` (the hyperparameters optimized
+        again in every fold, about ten times the cost in 4-D).
 
     Attributes
     ----------
@@ -110,6 +116,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         region2_model: str = "quadratic",
         acquisition: str = "boundary",
         bracket_budget: float | None = None,
+        region2_loo: str = "closed-form",
     ) -> None:
         self.threshold = threshold
         self.threshold_fraction = threshold_fraction
@@ -120,11 +127,13 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         self.region2_model = region2_model
         self.acquisition = acquisition
         self.bracket_budget = bracket_budget
+        self.region2_loo = region2_loo
 
     def check_params(self) -> None:
         """Finite threshold, fraction in (0, 1), non-negative anchor weight, a grid size."""
         check_region_params(self)
         check_region2_model(self.region2_model)
+        check_region2_loo(self.region2_loo)
         check_acquisition(self.acquisition)
         check_bracket_budget(self.bracket_budget)
 
@@ -246,7 +255,9 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
                 weights = np.concatenate([weights, wa])
             squared = False
             if k == 1:
-                choice = region2_choice(self.region2_model, degs[k], Xk, yk, weights)
+                choice = region2_choice(
+                    self.region2_model, degs[k], Xk, yk, weights, self.region2_loo
+                )
                 if choice == "gp" and len(np.unique(Xk, axis=0)) < 2:
                     choice = "quadratic"  # a Gaussian process needs two distinct points
                 self.region2_choice_ = choice

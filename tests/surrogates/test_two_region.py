@@ -231,3 +231,10 @@ def test_region2_gp_leave_one_out_closed_form_and_refit():
     assert region2_choice("auto", 2, X, y, np.ones(len(y)), "closed-form") == "gp"
     with pytest.raises(UQInputError, match=r"^gp_loo: "):
         region2_gp_loo(X, y, "exact")
+
+
+@pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
+def test_region2_loo_is_validated(surrogate):
+    _, X, y = _onset_design("saturating")
+    with pytest.raises(UQInputError, match=r"^surrogate\.region2_loo: "):
+        uqcore.load_surrogate(surrogate, region2_model="auto", region2_loo="exact").fit(X, y)
