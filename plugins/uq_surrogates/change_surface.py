@@ -363,6 +363,7 @@ class ChangeSurface(TwoRegionSurrogate):
         X, y = check_fit_data(self, X, y)
         self._check_params(X)
         estimate = check_boundary_estimate(self.boundary_estimate)
+        self.branch_ = None  # set below where branch_boundary applies
         specs = self._region_specs()
         d = X.shape[1]
         self.threshold_, region2 = self._split(y)
@@ -456,7 +457,6 @@ class ChangeSurface(TwoRegionSurrogate):
         self.n_misclassified_ = int(result.n_misclassified)
         if self.boundary == "power-law":
             self._power_law_report()
-        self.branch_ = None
         if estimate == "extrapolate" and bool(self.branch_boundary) and d > 1:
             g = extrapolation.model.predict(X) - extrapolation.target
             if (g[region2] > 0).all() and (g[~region2] <= 0).all():
