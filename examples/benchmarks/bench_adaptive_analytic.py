@@ -21,7 +21,7 @@ and mean width of the surrogate's 95% interval (``statistic_intervals``) for P_e
 
 Run:  python examples/benchmarks/bench_adaptive_analytic.py [--designs 20] [--mc 40000]
       [--models subcritical-onset ...] [--methods LABEL-SUBSTRING ...] [--cache DIR]
-      [--only LHS|adaptive]
+      [--only LHS|adaptive] [--gp-loo closed-form|refit]
 
 ``--cache DIR`` keeps each final design (X, y) in ``DIR`` and reuses it on the next run:
 valid only while ``suggest`` is unchanged (use it to remeasure ``statistic_intervals``).
@@ -37,6 +37,7 @@ import warnings
 import numpy as np
 from scipy import stats
 from scipy.stats import qmc
+from uq_surrogates import regions
 from uq_surrogates.regions import adaptive_initial_size
 
 import uqcore
@@ -223,6 +224,39 @@ CASES = {
                     "acquisition": "exceedance",
                 },
             ),
+            (
+                "change-surface (extrapolate, region 2 auto)",
+                "change-surface",
+                {"boundary_estimate": "extrapolate", "region2_model": "auto"},
+            ),
+            (
+                "change-surface (extrapolate, region 2 auto, exceedance)",
+                "change-surface",
+                {
+                    "boundary_estimate": "extrapolate",
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                },
+            ),
+            (
+                "change-surface (extrapolate, branch, region 2 auto)",
+                "change-surface",
+                {
+                    "boundary_estimate": "extrapolate",
+                    "branch_boundary": True,
+                    "region2_model": "auto",
+                },
+            ),
+            (
+                "change-surface (extrapolate, branch, region 2 auto, exceedance)",
+                "change-surface",
+                {
+                    "boundary_estimate": "extrapolate",
+                    "branch_boundary": True,
+                    "region2_model": "auto",
+                    "acquisition": "exceedance",
+                },
+            ),
             ("gp", "gp", {}),
         ],
     ),
@@ -306,6 +340,12 @@ def main() -> None:
     ap.add_argument("--cache", default=None, help="directory of saved adaptive designs")
     ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
+    ap.add_argument(
+        "--gp-loo",
+        choices=regions.GP_LOO,
+        default="closed-form",
+        help='region2_loo of the rows with region2_model = "auto"',
+    )
     args = ap.parse_args()
     INITIAL.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     if args.cache:
@@ -330,6 +370,8 @@ def main() -> None:
         for label, surrogate, params in methods:
             if args.methods and not any(m in label for m in args.methods):
                 continue
+            if params.get("region2_model") == "auto" and args.gp_loo != "closed-form":
+                params = {**params, "region2_loo": args.gp_loo}
             for adaptive in (False, True):
                 if args.only and args.only != ("adaptive" if adaptive else "LHS"):
                     continue
