@@ -13,8 +13,9 @@ Time integration is the paper's: Hamming's fourth-order predictor-corrector with
 (:mod:`uq_deltawing.hamming` gives the formulas), started by three RK4 steps, with a
 fluid-structure subiteration of the corrector (the aerodynamic load re-evaluated at the
 corrected state) until the generalized forces change by less than ``subiteration_tol``
-(relative) or ``max_subiterations`` passes. The aerodynamic state is advanced once per
-step, with the final structural state of the step.
+(relative) or ``max_subiterations`` passes (0: the classical PMECME, no pass after the
+first corrector value). The aerodynamic state is advanced once per step, with the final
+structural state of the step.
 
 Batching: the step length in metres is fixed by the lattice, so ``dt = step_length / U``
 differs per sample while the aerodynamic recursion per step does not. Samples are sorted
@@ -316,7 +317,9 @@ def march(
         (b, n) initial ``qb`` and ``qb'`` (default zero).
     subiteration_tol, max_subiterations
         Fluid-structure subiteration: stop when the generalized forces change by less than
-        ``tol * max(|f|_inf, 1e-9 (omega_1 s)^2)`` between corrector passes.
+        ``tol * max(|f|_inf, 1e-9 (omega_1 s)^2)`` between corrector passes, or after
+        ``max_subiterations`` passes; 0 is Hamming's classical PMECME (the first corrector
+        value goes to the final modifier: two derivatives per structural step).
     divergence_limit
         A sample with ``|qb|_inf`` above this, or non-finite, is failed and frozen.
     record

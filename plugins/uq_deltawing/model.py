@@ -135,7 +135,10 @@ class DeltaWingModel(Model):
         velocity, 200 m/s; ``max_sim_time`` when marching to saturation); more is refused when the model is built, so a mistyped
         ``sim_time`` cannot run for days.
     subiteration_tol, max_subiterations
-        Fluid-structure subiteration: relative change of the generalized forces, cap.
+        Fluid-structure subiteration: the relative change of the generalized forces that
+        ends it, and the cap on its corrector passes after the first corrector value (0:
+        Hamming's classical PMECME, two derivatives per structural step instead of three
+        or more, stable to ``omega dt`` 0.68 at the default damping, 0.78 with one pass).
     omega_dt_max
         Largest ``omega_max s dt`` of one structural step, in (0, 0.7]: a sample whose
         aerodynamic step exceeds it takes ``ceil(omega_max s dt / omega_dt_max)``
@@ -292,7 +295,7 @@ class DeltaWingModel(Model):
         self.max_steps = as_int(max_steps, o + "max_steps", low=1)
         self.subiteration_tol = as_float(subiteration_tol, o + "subiteration_tol")
         self.max_subiterations = as_int(
-            max_subiterations, o + "max_subiterations", low=1, high=1000
+            max_subiterations, o + "max_subiterations", low=0, high=1000
         )
         self.omega_dt_max = as_float(
             omega_dt_max, o + "omega_dt_max", low=0.0, high=MAX_OMEGA_DT, low_open=True
@@ -332,7 +335,7 @@ class DeltaWingModel(Model):
             ("sim_time", self.time_span > 0, "must be positive", "the paper uses 2.0 s"),
             ("rms_fraction", 0 < self.rms_fraction <= 1, "must lie in (0, 1]", "the paper uses 0.25"),
             ("subiteration_tol", self.subiteration_tol > 0, "must be positive", "use e.g. 1e-6"),
-            ("max_subiterations", self.max_subiterations >= 1, "must be >= 1", "use e.g. 10"),
+            ("max_subiterations", self.max_subiterations >= 0, "must be >= 0", "use e.g. 10 (0: no corrector pass)"),
             ("angle_of_attack", abs(self.angle_of_attack) < 30, "must be a small angle in degrees", "use e.g. 1.0"),
             ("initial_disturbance", np.isfinite(self.initial_disturbance), "must be finite", "use e.g. 0.1"),
             ("inplane", self.inplane in ("modes", "full"), "must be 'modes' or 'full'", "use 'modes' (the paper)"),
