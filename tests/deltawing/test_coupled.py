@@ -140,7 +140,22 @@ def test_energy_drift_exact_state_fourth_order():
     assert np.all(rates > 3.5), (drifts, rates)
 
 
-def _final_state(struct, s, step):
+def test_pmecme_state_converges_at_fourth_order():
+    """0 corrector passes (Hamming's classical PMECME): the final state's change per
+    halving of the step shrinks about 2^4 times (measured 4.46, 4.42; at 4e-3, outside
+    its asymptotic range, the change is 2.3 times the iterated corrector's)."""
+    struct, _ = toy_system()
+    struct = Structure(struct.omega, struct.cubic, 0.0, struct.tip_shape)
+    z = [_final_state(struct, 1.3, step, max_subiterations=0)
+         for step in (2e-3, 1e-3, 5e-4, 2.5e-4)]  # fmt: skip
+    it = [_final_state(struct, 1.3, step) for step in (1e-3, 5e-4)]
+    diffs = np.array([np.abs(a - b).max() for a, b in zip(z[:-1], z[1:], strict=True)])
+    rates = np.log2(diffs[:-1] / diffs[1:])
+    assert np.all(rates > 3.7), (diffs, rates)
+    assert 0 < np.abs(z[1] - it[0]).max() < 10 * diffs[1]  # a different scheme, same order
+
+
+def _final_state(struct, s, step, **kw):
     """Final (q, q') of the aero-off march, recovered from the recorded history."""
     res = march(
         struct,
@@ -153,6 +168,7 @@ def _final_state(struct, s, step):
         sim_time=1.0,
         q0=np.array([[1.0, 0.5]]),
         record=True,
+        **kw,
     )
     return res.final_state[0]
 
