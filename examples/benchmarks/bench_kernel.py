@@ -32,11 +32,12 @@ passes, then three of them side by side at 27 m/s. Above ``struct_kernel.MAX_MOD
 modes version 2 is version 1's loop with the blocked derivative of
 :mod:`uq_deltawing.cubic_kernel`, which the profile times in its place.
 ``--step-bound N``: ``rms_tip``'s change and the cost against ``omega_dt_max`` (0.25 to
-0.7) with three corrector settings, N plates per speed and the two at +-3 sigma;
-``--substep-load`` the model option ``substep_load`` of that table (default
-``"linear"``, the model's, with one row more: 0.0625; ``hold`` the former default);
-then five variants side by side at 27 m/s. ``--cost R``: the former default (hold), the
-default (linear) and one fixed corrector pass at the bounds 0.5 and 0.6 side by side, R
+0.7) with four corrector settings (1e-6, 1e-4, one fixed pass and none, PMECME), N
+plates per speed and the two at +-3 sigma; ``--substep-load`` the model option
+``substep_load`` of that table (default ``"linear"``, the model's, with one row more:
+0.0625; ``hold`` the former default); then six variants side by side at 27 m/s.
+``--cost R``: the former default (hold), the default (linear), one fixed corrector pass
+and none (``max_subiterations = 0``, PMECME) at the bounds 0.5 and 0.6 side by side, R
 rounds, at 27 m/s and over the five speeds.
 """
 
@@ -380,6 +381,9 @@ def tolerances(fid: str, states: int, n_each: int) -> None:
 #: with the default tolerance, 1e-4 and one fixed corrector pass.
 BOUNDS = tuple((f"{w:g} / {name}", w, tol, cap) for w in (0.25, 0.5, 0.6, 0.7)
                for name, tol, cap in (TOLERANCES[2], TOLERANCES[4], TOLERANCES[6]))  # fmt: skip
+#: The same bounds with no corrector pass (``max_subiterations = 0``: Hamming's classical
+#: PMECME, two derivatives per structural step), rows of the step-bound table too.
+PMECME_BOUNDS = tuple((f"{w:g} / 0 passes (PMECME)", w, 1e-30, 0) for w in (0.25, 0.5, 0.6, 0.7))
 
 
 def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
@@ -390,7 +394,8 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
     the model option ``substep_load`` of the table (then one row more: the bound
     0.0625); the timings compare the default (hold) with four linear variants."""
     kern = "simd"
-    bounds = BOUNDS + ((("0.0625 / 1e-6 (default)", 0.0625, 1e-6, 10),) if load == "linear" else ())
+    bounds = BOUNDS + PMECME_BOUNDS
+    bounds += (("0.0625 / 1e-6 (default)", 0.0625, 1e-6, 10),) if load == "linear" else ()
     rng = np.random.default_rng(5)
     h = np.concatenate([rng.normal(0.0016, 8e-5, n_each), [0.00136, 0.00184]])
     inp = {"thickness": np.tile(h, len(SPEEDS)), "velocity": np.repeat(SPEEDS, h.size)}
@@ -444,7 +449,8 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
     print("\nmean rms_tip per speed (reference):",
           ", ".join(f"{np.mean(ref[inp['velocity'] == u]):.3g}" for u in SPEEDS))  # fmt: skip
     pick = [("hold",) + BOUNDS[3]] + [("linear",) + BOUNDS[i] for i in (3, 2, 5, 8)]
-    print("\nAt 27 m/s, batch 64 (mixed plates), five variants in turn, twice, best of each:")
+    pick.append(("linear",) + PMECME_BOUNDS[1])
+    print("\nAt 27 m/s, batch 64 (mixed plates), six variants in turn, twice, best of each:")
     best: dict[str, float] = {}
     for _ in range(2):
         for ld, name, w, tol, cap in pick:
@@ -461,13 +467,15 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
 
 
 #: (load over the substeps, omega_dt_max, subiteration_tol, max_subiterations) of
-#: ``--cost``: the former default (hold), the default (linear), the recommended
-#: high-fidelity set (linear, one fixed corrector pass) and the same at the bound 0.6.
+#: ``--cost``: the former default (hold), the default (linear), one fixed corrector pass
+#: and no pass (PMECME), each at the bounds 0.5 and 0.6.
 COST_VARIANTS = {
     "hold 0.5 / 1e-6 (the default before)": ("hold", 0.5, 1e-6, 10),
     "linear 0.5 / 1e-6 (default)": ("linear", 0.5, 1e-6, 10),
     "linear 0.5 / 1 pass": ("linear", 0.5, 1e-30, 1),
     "linear 0.6 / 1 pass": ("linear", 0.6, 1e-30, 1),
+    "linear 0.5 / 0 passes (PMECME)": ("linear", 0.5, 1e-30, 0),
+    "linear 0.6 / 0 passes (PMECME)": ("linear", 0.6, 1e-30, 0),
 }
 
 
