@@ -35,6 +35,7 @@ EXCEEDANCE = {"acquisition": "exceedance"}
 GP2 = {"region2_model": "gp"}
 BRACKET = {"bracket_budget": 0.01}
 MIDPOINT = {"boundary_estimate": "midpoint"}
+VERSION_SPACE = {"committee": "version-space"}
 METHODS = {
     # d: [(label, surrogate, params)]
     1: [
@@ -94,6 +95,11 @@ METHODS = {
             "change-surface classifier (midpoint, region 2 gp, exceedance)",
             "change-surface",
             CLASSIFIER | GP2 | EXCEEDANCE,
+        ),
+        (
+            "change-surface classifier (midpoint, region 2 auto, exceedance, version space)",
+            "change-surface",
+            CLASSIFIER | EXCEEDANCE | VERSION_SPACE,
         ),
         ("gp", "gp", {}),
     ],

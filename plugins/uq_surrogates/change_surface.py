@@ -50,12 +50,16 @@ from uq_surrogates.regions import (
     region2_choice,
     region2_gp,
 )
+from uq_surrogates.version_space import VersionSpace, augment, sample_version_space
 from uqcore.errors import UQInputError
 from uqcore.options import as_choice, as_float, as_int
 from uqcore.surrogate import Surrogate
 
 BOUNDARIES = ("power-law", "classifier")
 CLASSIFIERS = ("logistic", "svm")
+COMMITTEES = ("bootstrap", "version-space")
+#: Version-space samples whose statistics give the interval's boundary range.
+INTERVAL_MEMBERS = 200
 
 
 def bisect_level(
@@ -122,6 +126,16 @@ class ChangeSurface(TwoRegionSurrogate):
         ``None`` (default) or a probability: bisect the disputed probability that decides
         an exceedance before any other rule while it exceeds this, as in
         :class:`~uq_surrogates.two_region.TwoRegionQuadratic`.
+    committee
+        The boundaries that vote on a point's region in n-D (``suggest``, the exceedance
+        acquisition's region-2 probability and the interval): ``"bootstrap"`` (default,
+        24 bootstrap refits of the logistic classifier) or ``"version-space"`` (classifier
+        boundary only: 2000 hit-and-run samples of the boundaries on the classifier's
+        features that put every run on its own side, uniform on their directions; the
+        boundary is then their centroid, the Bayes point, at its own level with the
+        midpoint estimate; the interval takes the quantiles of the statistics over the
+        samples). Where the classes are not separable in those features it falls back
+        to the bootstrap committee and the fitted classifier (``committee_reason_``).
 
     Attributes
     ----------
@@ -134,6 +148,9 @@ class ChangeSurface(TwoRegionSurrogate):
         Training points on the wrong side of the fitted boundary.
     models_
         The two regional surrogates.
+    committee_used_, committee_reason_
+        The committee a fit used (``"bootstrap"`` or ``"version-space"``) and, for a
+        version-space fit that fell back, why.
     """
 
     def __init__(
@@ -153,6 +170,7 @@ class ChangeSurface(TwoRegionSurrogate):
         region2_model: str = "quadratic",
         acquisition: str = "boundary",
         bracket_budget: float | None = None,
+        committee: str = "bootstrap",
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -169,6 +187,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.region2_model = region2_model
         self.acquisition = acquisition
         self.bracket_budget = bracket_budget
+        self.committee = committee
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -212,6 +231,10 @@ class ChangeSurface(TwoRegionSurrogate):
         with the fitted boundary, on the region of each candidate; the doubt is
         ``2 min(q, 1 - q)`` for the fraction ``q`` voting region 2 (1: an even split).
         """
+        if self._version_space is not None:
+            # the version space holds every level the gap allows: its vote alone
+            q = self._version_space.votes(augment(self._committee_features(C)))
+            return 2 * np.minimum(q, 1 - q)
         F, Fc = self._committee_features(X), self._committee_features(C)
         votes = committee_votes(F, y > self.threshold_, Fc, float(self.C))
         q = (self._boundary_side(C) + votes.sum(axis=0)) / (1 + len(votes))
@@ -224,6 +247,8 @@ class ChangeSurface(TwoRegionSurrogate):
         q_gap = super()._region2_probability(X, y, C, s_c, gap)
         if X.shape[1] == 1:
             return q_gap
+        if self._version_space is not None:
+            return self._version_space.votes(augment(self._committee_features(C)))
         F, Fc = self._committee_features(X), self._committee_features(C)
         votes = committee_votes(F, y > self.threshold_, Fc, float(self.C))
         q = (self._boundary_side(C) + votes.sum(axis=0)) / (1 + len(votes))
@@ -234,10 +259,32 @@ class ChangeSurface(TwoRegionSurrogate):
         """The committee of :meth:`_boundary_doubt` for a classifier boundary (of degree
         2 or more); for the power law (a hyperplane in log coordinates, which cannot see
         its own curvature error) the base class's degree-2 committee."""
+        if self._version_space is not None:
+            S = self._version_space.samples
+            members = S[np.linspace(0, len(S) - 1, INTERVAL_MEMBERS).astype(int)]
+            return members @ augment(self._committee_features(X_mc)).T > 0
         if self.boundary == "power-law" or int(self.classifier_degree) < 2:
             return super()._interval_committee(X, y, X_mc)
         F, Fc = self._committee_features(X), self._committee_features(X_mc)
         return committee_votes(F, y > self.threshold_, Fc, float(self.C))
+
+    @property
+    def _version_space(self) -> VersionSpace | None:
+        """The fitted version space, or None (bootstrap committee, or its fallback)."""
+        if getattr(self, "committee_used_", "bootstrap") != "version-space":
+            return None
+        return VersionSpace(np.asarray(self.version_space_samples_), 0.0, "")
+
+    def _committee_rows(self, votes, s, f, levels, confidence) -> NDArray[np.float64]:
+        """With the version space, the quantiles of the statistics over its members (the
+        boundary's credible range at ``confidence``); else the base class's envelope."""
+        if self._version_space is None or not len(votes):
+            return super()._committee_rows(votes, s, f, levels, confidence)
+        from uqcore import surrogate_error as se
+
+        members = np.array([se.statistics_vector(np.where(v, f[1], f[0]), levels) for v in votes])
+        alpha = 0.5 * (1.0 - float(confidence))
+        return np.quantile(members, [alpha, 1.0 - alpha], axis=0)
 
     def _committee_features(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
         """The boundary's own features: ``V`` (power law) or its polynomial features."""
@@ -271,6 +318,13 @@ class ChangeSurface(TwoRegionSurrogate):
         as_choice(self.classifier, "surrogate.classifier", CLASSIFIERS)
         as_int(self.classifier_degree, "surrogate.classifier_degree", low=1, high=10)
         as_float(self.C, "surrogate.C", low=0.0, low_open=True)
+        as_choice(self.committee, "surrogate.committee", COMMITTEES)
+        if self.committee == "version-space" and self.boundary != "classifier":
+            raise UQInputError(
+                "surrogate.committee",
+                '"version-space" samples the boundaries of a classifier boundary',
+                'use boundary = "classifier", or committee = "bootstrap"',
+            )
         names = self.region_models
         names = [names] if isinstance(names, str) else names
         if not isinstance(names, (list, tuple)) or not all(isinstance(n, str) for n in names):
@@ -331,6 +385,7 @@ class ChangeSurface(TwoRegionSurrogate):
         specs = self._region_specs()
         d = X.shape[1]
         self.threshold_, region2 = self._split(y)
+        self.committee_used_, self.committee_reason_ = "bootstrap", ""
         self.reference_ = X.mean(axis=0)
         self.log_coordinates_ = bool((X > 0).all())
         U = np.log(X / self.reference_) if self.log_coordinates_ else X
@@ -393,6 +448,7 @@ class ChangeSurface(TwoRegionSurrogate):
                 self.direction_ = best / np.linalg.norm(best)
         else:
             self._fit_classifier(V, region2)
+            self._fit_version_space(V, region2)
             nearest = np.argmin(((V1[:, None, :] - V2[None, :, :]) ** 2).sum(axis=2), axis=1)
 
             def anchors(t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -419,6 +475,14 @@ class ChangeSurface(TwoRegionSurrogate):
         self.level_ = float(result.level)
         self.side_ = int(result.side)
         self.n_misclassified_ = int(result.n_misclassified)
+        if self._version_space is not None and estimate == "midpoint":
+            # the Bayes point at its own level: the middle of the version space, which
+            # (a convex cone's centroid) puts every run on its own side
+            own = self._decision(V) + self.classifier_intercept_
+            wrong = int(np.sum((own > 0) != region2))
+            if wrong <= self.n_misclassified_:
+                self.level_, self.side_ = -self.classifier_intercept_, 1
+                self.n_misclassified_ = wrong
         if self.boundary == "power-law":
             self._power_law_report()
 
@@ -480,6 +544,24 @@ class ChangeSurface(TwoRegionSurrogate):
         # decision = Fs @ coef + intercept; the boundary is decision(V) = level
         self.direction_ = clf.coef_[0].astype(float)
         self.classifier_intercept_ = float(clf.intercept_[0])
+
+    def _fit_version_space(self, V: NDArray[np.float64], region2: NDArray[np.bool_]) -> None:
+        """With ``committee = "version-space"``: sample the boundaries on the classifier's
+        features that fit every label; if there are any, the boundary becomes their
+        centroid (the Bayes point); else the bootstrap committee, with the reason."""
+        self.committee_used_, self.committee_reason_ = "bootstrap", ""
+        if self.committee != "version-space":
+            return
+        F = (polynomial_features(V, self.powers_)[:, 1:] - self.fcenter_) / self.fscale_
+        vs = sample_version_space(F, region2)
+        if not vs.separable:
+            self.committee_reason_ = vs.reason
+            return
+        self.committee_used_ = "version-space"
+        self.version_space_samples_ = vs.samples
+        u = vs.centroid()
+        self.direction_ = u[:-1].copy()
+        self.classifier_intercept_ = float(u[-1])
 
     def _power_law_report(self) -> None:
         """Exponents and level of ``prod (x_i / reference_i) ** p_i = level_value_``.
@@ -543,4 +625,5 @@ class ChangeSurface(TwoRegionSurrogate):
             "log_coordinates": self.log_coordinates_,
             "n_misclassified": self.n_misclassified_,
             "region2_side": side,
+            "committee": getattr(self, "committee_used_", "bootstrap"),
         }

@@ -762,6 +762,26 @@ class TwoRegionSurrogate(Surrogate):
             (F - fcenter) / fscale, y > self.threshold_, (Fc - fcenter) / fscale, C
         )
 
+    def _committee_rows(self, votes, s, f, levels, confidence) -> NDArray[np.float64]:
+        """Statistics the committee's ``votes`` (members, points) allow, rows to join the
+        interval's range: where the committee and the fitted boundary (score ``s``) do
+        not all agree on a point's region, the point may take either regional fit ``f``,
+        so the statistics with the lower and with the higher of the two there (the mean
+        and ``P(y > L)`` are monotone in the prediction; for the std, which is not, the
+        members' own values)."""
+        from uqcore import surrogate_error as se
+
+        disputed = (votes != (s > 0)).any(axis=0) if len(votes) else np.zeros(len(s), bool)
+        if not disputed.any():
+            return np.empty((0, len(se.statistics_vector(f[0], levels))))
+        fitted = np.where(s > 0, f[1], f[0])
+        low = np.where(disputed, np.minimum(f[0], f[1]), fitted)
+        high = np.where(disputed, np.maximum(f[0], f[1]), fitted)
+        ends = np.array([se.statistics_vector(low, levels), se.statistics_vector(high, levels)])
+        members = [se.statistics_vector(np.where(v, f[1], f[0]), levels) for v in votes]
+        ends[:, 1] = [min(m[1] for m in members), max(m[1] for m in members)]
+        return ends
+
     def _suggest_unfitted(self, X, y, C, n) -> NDArray[np.int64]:
         """Too few runs to fit: in 1-D bisect the gap between the threshold classes, else
         (or with one class only) fill space."""
@@ -872,17 +892,7 @@ class TwoRegionSurrogate(Surrogate):
         # the boundary's direction and shape: where a committee of bootstrap classifiers
         # is not unanimous (with the fitted boundary) the region may go either way
         votes = self._interval_committee(X, y, X_mc)
-        disputed = (votes != (s > 0)).any(axis=0) if len(votes) else np.zeros(len(s), bool)
-        if disputed.any():
-            fitted = np.where(s > 0, f[1], f[0])
-            low = np.where(disputed, np.minimum(f[0], f[1]), fitted)
-            high = np.where(disputed, np.maximum(f[0], f[1]), fitted)
-            ends = np.array([se.statistics_vector(low, levels), se.statistics_vector(high, levels)])
-            # the mean and P(y > L) are monotone in the prediction, the std is not: for it
-            # the committee members' own values
-            members = [se.statistics_vector(np.where(v, f[1], f[0]), levels) for v in votes]
-            ends[:, 1] = [min(m[1] for m in members), max(m[1] for m in members)]
-            moved = np.vstack([moved, ends])
+        moved = np.vstack([moved, self._committee_rows(votes, s, f, levels, confidence)])
         var = se.monte_carlo_sd(np.where(s > 0, f[1], f[0]), levels) ** 2
         regional = self._regional_training(X, y)
         for k, reps in replicates.items():
