@@ -104,6 +104,17 @@ METHODS = {
                 "acquisition": "exceedance",
             },
         ),
+        (
+            "change-surface classifier (midpoint, region 2 auto, exceedance, version space)",
+            "change-surface",
+            {
+                "boundary": "classifier",
+                "boundary_estimate": "midpoint",
+                "region2_model": "auto",
+                "acquisition": "exceedance",
+                "committee": "version-space",
+            },
+        ),
         ("gp", "gp", {}),
     ],
 }
