@@ -101,6 +101,12 @@ METHODS = {
             "change-surface",
             CLASSIFIER | EXCEEDANCE | VERSION_SPACE,
         ),
+        (
+            "change-surface classifier (midpoint, region 2 auto, exceedance, version space, "
+            "fill first)",
+            "change-surface",
+            CLASSIFIER | EXCEEDANCE | VERSION_SPACE | {"fill_below": 1.0},
+        ),
         ("gp", "gp", {}),
     ],
 }

@@ -136,6 +136,9 @@ class ChangeSurface(TwoRegionSurrogate):
         midpoint estimate; the interval takes the quantiles of the statistics over the
         samples). Where the classes are not separable in those features it falls back
         to the bootstrap committee and the fitted classifier (``committee_reason_``).
+    fill_below
+        ``suggest`` fills a region with at most a quadratic's coefficients of runs first
+        while the disputed probability is under this (default 0.1; 1: always first).
 
     Attributes
     ----------
@@ -171,6 +174,7 @@ class ChangeSurface(TwoRegionSurrogate):
         acquisition: str = "boundary",
         bracket_budget: float | None = None,
         committee: str = "bootstrap",
+        fill_below: float = 0.1,
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -188,6 +192,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.acquisition = acquisition
         self.bracket_budget = bracket_budget
         self.committee = committee
+        self.fill_below = fill_below
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -319,6 +324,7 @@ class ChangeSurface(TwoRegionSurrogate):
         as_int(self.classifier_degree, "surrogate.classifier_degree", low=1, high=10)
         as_float(self.C, "surrogate.C", low=0.0, low_open=True)
         as_choice(self.committee, "surrogate.committee", COMMITTEES)
+        as_float(self.fill_below, "surrogate.fill_below", low=0.0, high=1.0)
         if self.committee == "version-space" and self.boundary != "classifier":
             raise UQInputError(
                 "surrogate.committee",

@@ -580,7 +580,7 @@ class TwoRegionSurrogate(Surrogate):
             decided = disputed * self._region_decides(C, above)
             if decided.mean() > budget:
                 return self._bisect(X, C, n, s_c, in_gap & (decided > 0), decided, density)
-        if short and p_gap < FILL_BELOW:
+        if short and p_gap < float(getattr(self, "fill_below", FILL_BELOW)):
             pool = s_c > 0 if short[-1] == 1 else s_c <= 0
             return _complete(maximin_indices(X, C, n, pool=pool, weight=density), X, C, n)
         levels = [float(L) for L in ([] if levels is None else levels)]
