@@ -96,3 +96,29 @@ def test_committee_option_is_checked():
         ChangeSurface(**OPTIONS, committee="jury").fit(X, y)
     with pytest.raises(UQInputError, match="classifier"):
         ChangeSurface(committee="version-space").fit(X, y)
+
+
+@pytest.mark.parametrize("seed", [5, 7])
+def test_fill_below_one_fills_a_short_region_2_first(seed):
+    # 10 LHS runs, 4 of them in region 2 (a quadratic needs 6): with the default rule the
+    # disputed mass (> 10%) sends the run to the boundary, in region 1 here; with
+    # fill_below = 1 the short region is filled first
+    X, y = curved_design(10, seed)
+    C = 1.0 + 0.1 * np.random.default_rng(7).standard_normal((4000, 2))
+    regions = []
+    for fill_below in (0.1, 1.0):
+        s = ChangeSurface(
+            **OPTIONS,
+            region2_model="auto",
+            acquisition="exceedance",
+            committee="version-space",
+            fill_below=fill_below,
+        )
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            pick = s.suggest(X, y, C, 1, levels=(0.5, 1.25))
+        assert int((y > s.threshold_).sum()) == 4
+        regions.append(int(s.region_of(C[pick])[0]))
+    assert regions == [1, 2]
+    with pytest.raises(UQInputError, match="surrogate.fill_below"):
+        ChangeSurface(**OPTIONS, fill_below=2.0).check_params()
