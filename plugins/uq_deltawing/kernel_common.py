@@ -300,3 +300,142 @@ def _track_cycles(k, b, c, t, dt, tip, vtip, z, smp, cpl, win):
         win.cyc_int[b] += 0.5 * (y0 * y0 + tip * tip) * dt
         if abs(tip) > win.cyc_peak[b]:
             win.cyc_peak[b] = abs(tip)
+
+
+#: Rows (``TILE`` each) of the tile-local window state of :func:`end_of_tile_lanes`, one
+#: flat array ``E``: the window statistics of the tile's samples (loaded from ``Window``
+#: at the tile's start by :func:`window_in`, written back at its end by
+#: :func:`window_out`), their step ``dt`` and this step's tip, tip velocity and
+#: ``|qb|_inf``. Module constants, so that every access is a compile-time offset plus
+#: the lane and the compiler vectorizes the pass over the lanes (separate arrays would
+#: need a run-time overlap test per pair of them).
+END_ROWS = ("sum2", "count", "peak", "first_max", "last_max", "n_max", "prev_v", "dt", "tip",
+            "vtip", "amp")  # fmt: skip
+(E_SUM2, E_COUNT, E_PEAK, E_FIRST, E_LAST, E_NMAX, E_PREV_V, E_DT, E_TIP, E_VTIP,
+ E_AMP) = (i * TILE for i in range(len(END_ROWS)))  # fmt: skip
+
+
+@numba.njit(inline="always", error_model="numpy")
+def window_in(lo, W, E, smp, win):  # noqa: ANN001
+    """Copy the window statistics and ``dt`` of the samples ``lo .. lo + W - 1`` into
+    ``E`` (the columns 0 .. W - 1 of its rows, see :data:`END_ROWS`)."""
+    sum2, count, peak, first_max, last_max = (win.sum2, win.count, win.peak, win.first_max,
+                                              win.last_max)  # fmt: skip
+    n_max, prev_v, dt = win.n_max, win.prev_v, smp.dt
+    for c in range(W):
+        b = lo + c
+        E[E_SUM2 + c] = sum2[b]
+        E[E_COUNT + c] = count[b]
+        E[E_PEAK + c] = peak[b]
+        E[E_FIRST + c] = first_max[b]
+        E[E_LAST + c] = last_max[b]
+        E[E_NMAX + c] = float(n_max[b])
+        E[E_PREV_V + c] = prev_v[b]
+        E[E_DT + c] = dt[b]
+
+
+@numba.njit(inline="always", error_model="numpy")
+def window_out(lo, nl, E, win):  # noqa: ANN001
+    """Write the window statistics of ``E``'s columns 0 .. nl - 1 back to the samples
+    ``lo .. lo + nl - 1`` of ``win`` (:func:`window_in`'s inverse)."""
+    sum2, count, peak, first_max, last_max = (win.sum2, win.count, win.peak, win.first_max,
+                                              win.last_max)  # fmt: skip
+    n_max, prev_v = win.n_max, win.prev_v
+    for c in range(nl):
+        b = lo + c
+        sum2[b] = E[E_SUM2 + c]
+        count[b] = E[E_COUNT + c]
+        peak[b] = E[E_PEAK + c]
+        first_max[b] = E[E_FIRST + c]
+        last_max[b] = E[E_LAST + c]
+        n_max[b] = int(E[E_NMAX + c])
+        prev_v[b] = E[E_PREV_V + c]
+
+
+@numba.njit(inline="always", error_model="numpy")
+def end_of_tile_lanes(k, lo, nl, nmin, z, NS, E, smp, cpl, win, diverged):  # noqa: ANN001
+    """:func:`end_of_tile` with the window statistics in ``E`` (:data:`END_ROWS`) and the
+    live samples those with ``NS[c] > 0`` (their substeps at step k: not failed, not
+    past their last step), as passes over the lanes without branches: the tip, its
+    velocity and ``|qb|_inf`` (one pass per mode), then the divergence test and the
+    window statistics as selects. The rare parts stay scalar: a sample that diverged
+    (``failed``, ``fail_t``, ``diverged``), the final state at a sample's last step, the
+    recorded histories (``nmin``: the fewest steps of the tile's samples, so the final
+    state is looked for only from that step on). Not for ``cpl.saturate`` (whose cycle tracking cuts
+    ``n_steps``): the loop runs :func:`end_of_tile` then. Returns the number of samples
+    that diverged; ``diverged`` is written only when it is not 0. The same operations in
+    the same order per sample as :func:`end_of_tile`, so the same bits."""
+    n = z.shape[0] // 2
+    tip_shape = cpl.tip_shape
+    limit, t_start = cpl.limit, cpl.t_start
+    ts = tip_shape[0]
+    for c in range(nl):
+        q = z[0, c]
+        a = abs(q)
+        E[E_AMP + c] = a if not a <= 0.0 else 0.0
+        E[E_TIP + c] = ts * q
+        E[E_VTIP + c] = ts * z[n, c]
+    for i in range(1, n):
+        ts = tip_shape[i]
+        for c in range(nl):
+            q = z[i, c]
+            a = abs(q)
+            amp = E[E_AMP + c]
+            E[E_AMP + c] = a if not a <= amp else amp
+            E[E_TIP + c] += ts * q
+            E[E_VTIP + c] += ts * z[n + i, c]
+    n_div = 0
+    for c in range(nl):
+        live = NS[c] > 0
+        amp = E[E_AMP + c]
+        div = live and not amp <= limit
+        ok = live and amp <= limit
+        dt = E[E_DT + c]
+        t = (k + 1) * dt
+        tip = E[E_TIP + c]
+        vtip = E[E_VTIP + c]
+        inw = ok and t >= t_start
+        s2 = E[E_SUM2 + c]
+        E[E_SUM2 + c] = s2 + tip * tip if inw else s2
+        cnt = E[E_COUNT + c]
+        E[E_COUNT + c] = cnt + 1.0 if inw else cnt
+        at = abs(tip)
+        pk = E[E_PEAK + c]
+        E[E_PEAK + c] = at if inw and at > pk else pk
+        pv = E[E_PREV_V + c]
+        cross = inw and pv > 0.0 and vtip <= 0.0
+        tc = t - dt + dt * pv / (pv - vtip)
+        nm = E[E_NMAX + c]
+        fm = E[E_FIRST + c]
+        E[E_FIRST + c] = tc if cross and nm == 0.0 else fm
+        lm = E[E_LAST + c]
+        E[E_LAST + c] = tc if cross else lm
+        E[E_NMAX + c] = nm + 1.0 if cross else nm
+        E[E_PREV_V + c] = vtip if ok else pv
+        n_div += 1 if div else 0
+    n_steps = smp.n_steps
+    if n_div > 0:
+        failed, fail_t = win.failed, win.fail_t
+        for c in range(nl):
+            b = lo + c
+            div = NS[c] > 0 and not E[E_AMP + c] <= limit
+            diverged[c] = div
+            if div:
+                failed[b] = True
+                fail_t[b] = (k + 1) * E[E_DT + c]
+    if k + 1 >= nmin:  # some sample's last step may be this one
+        z_end = win.z_end
+        for c in range(nl):
+            b = lo + c
+            if NS[c] > 0 and E[E_AMP + c] <= limit and n_steps[b] == k + 1:
+                for i in range(2 * n):
+                    z_end[b, i] = z[i, c]
+    if cpl.record:
+        q_hist, tip_hist = win.q_hist, win.tip_hist
+        for c in range(nl):
+            b = lo + c
+            if NS[c] > 0 and E[E_AMP + c] <= limit:
+                for i in range(n):
+                    q_hist[k + 1, b, i] = z[i, c]
+                tip_hist[k + 1, b] = E[E_TIP + c]
+    return n_div

@@ -52,7 +52,16 @@ from uq_deltawing import cubic_kernel as ck
 from uq_deltawing import hamming, kernel_common
 from uq_deltawing import struct_kernel as sk
 from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
-from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_tile, substep_lanes
+from uq_deltawing.kernel_common import (
+    END_ROWS,
+    FASTMATH,
+    TILE,
+    end_of_tile,
+    end_of_tile_lanes,
+    substep_lanes,
+    window_in,
+    window_out,
+)
 
 #: Fast-math flags of the loop: :data:`FASTMATH` without reassociation. With both
 #: reassociation and contraction LLVM rounds some lanes of a vectorized loop differently
@@ -700,8 +709,8 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
         return march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked, stats, linear)
     T = TILE
     lay = sk.layout(n)
-    S = np.zeros(lay["rows"] * T)
-    S2 = S.reshape(lay["rows"], T)
+    S = np.zeros((lay["rows"] + len(END_ROWS)) * T)  # then the rows of end_of_tile_lanes
+    S2 = S.reshape(lay["rows"] + len(END_ROWS), T)
     Fl = np.zeros(len(sk.FLAG_ROWS) * T, dtype=np.bool_)
     rows2 = tuple(
         S2[lay[k] : lay[k] + (2 * n if k in sk.STATE_ROWS else n)]
@@ -750,6 +759,8 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
     HS, GH, GHU, S2, FS, NP = rows1
     first, ham, act, done = flags
     T = H.shape[0]
+    E = S[S.shape[0] - len(END_ROWS) * T :]  # the window rows (end_of_tile_lanes)
+    lanes = not cpl.saturate  # the cycle tracking of saturation runs end_of_tile
     used = 0
     for lo in range(0, b_all, T):
         nl = 0  # live samples of the tile: a prefix (most steps first)
@@ -778,6 +789,11 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
             for l in range(W):
                 Z0[i, l] = z_init[i, lo + l]
                 F0[i, l] = f_init[i, lo + l]
+        nmin = smp.n_steps[lo]
+        for l in range(nl):
+            nmin = min(nmin, smp.n_steps[lo + l])
+        if lanes:
+            window_in(lo, W, E, smp, win)
         pos = n_blk - 1  # the window is blocks pos + 1 .. pos + n_blk
         for k in range(smp.n_steps[lo]):
             smax = 0
@@ -852,16 +868,24 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
                 # the final value, the new derivative, the shift of the active samples
                 sk.finish(S, Fl, K, W, dims)
             # -- guard, window statistics, saturation (at the aerodynamic step)
-            end_of_tile(k, lo, nl, Z0, smp, cpl, win, diverged)
-            # -- commit the new history entry (twice: the window stays contiguous)
+            n_div = 1
+            if lanes:
+                n_div = end_of_tile_lanes(k, lo, nl, nmin, Z0, NS, E, smp, cpl, win, diverged)
+            else:
+                end_of_tile(k, lo, nl, Z0, smp, cpl, win, diverged)
+            # -- commit the new history entry (twice: the window stays contiguous; one
+            # block: once, after the first, which the product does not read)
             pos = (pos + 1) % n_blk
             a0 = pos * pn
             a1 = (pos + n_blk) * pn
+            if n_blk > 1:
+                for l in range(W):
+                    for j in range(pn):
+                        H[l, a0 + j] = P[j, l]
             for l in range(W):
                 for j in range(pn):
-                    H[l, a0 + j] = P[j, l]
                     H[l, a1 + j] = P[j, l]
-            for l in range(nl):
+            for l in range(nl if n_div > 0 else 0):
                 if diverged[l]:  # clear the state and history of a sample that diverged
                     for i in range(n2):
                         Z0[i, l] = 0.0
@@ -875,6 +899,8 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
                         CP[i, l] = 0.0
                     for i in range(H.shape[1]):
                         H[l, i] = 0.0
+        if lanes:
+            window_out(lo, nl, E, win)
         for l in range(nl):
             win.passes[lo + l] += int(NP[l])
     return used
