@@ -228,6 +228,85 @@ def product1(MT, H, w0, W, P):
             P[o, l + 1] = b0
 
 
+@numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
+def product1_into(MT, H, Hn, pn, W, P):
+    """:func:`product1` (window at ``pn``) that also writes the new history entry, rows
+    ``o < pn`` of the result, into the window of the other history buffer ``Hn``
+    (``Hn[l, pn + o]``): the loop then swaps the buffers instead of copying the entry
+    into its history (the commit). The same sums in the same order as :func:`product1`."""
+    R = MT.shape[0]
+    J = MT.shape[1]
+    R4 = R - R % 4
+    for l in range(0, W, 2):
+        H0 = H[l, pn : pn + J]
+        H1 = H[l + 1, pn : pn + J]
+        N0 = Hn[l, pn : pn + J]
+        N1 = Hn[l + 1, pn : pn + J]
+        for o in range(0, R4, 4):
+            M0 = MT[o]
+            M1 = MT[o + 1]
+            M2 = MT[o + 2]
+            M3 = MT[o + 3]
+            a0 = 0.0
+            a1 = 0.0
+            a2 = 0.0
+            a3 = 0.0
+            b0 = 0.0
+            b1 = 0.0
+            b2 = 0.0
+            b3 = 0.0
+            for j in range(J):
+                h0 = H0[j]
+                h1 = H1[j]
+                m0 = M0[j]
+                m1 = M1[j]
+                m2 = M2[j]
+                m3 = M3[j]
+                a0 += m0 * h0
+                a1 += m1 * h0
+                a2 += m2 * h0
+                a3 += m3 * h0
+                b0 += m0 * h1
+                b1 += m1 * h1
+                b2 += m2 * h1
+                b3 += m3 * h1
+            P[o, l] = a0
+            P[o + 1, l] = a1
+            P[o + 2, l] = a2
+            P[o + 3, l] = a3
+            P[o, l + 1] = b0
+            P[o + 1, l + 1] = b1
+            P[o + 2, l + 1] = b2
+            P[o + 3, l + 1] = b3
+            if o + 3 < pn:
+                N0[o] = a0
+                N0[o + 1] = a1
+                N0[o + 2] = a2
+                N0[o + 3] = a3
+                N1[o] = b0
+                N1[o + 1] = b1
+                N1[o + 2] = b2
+                N1[o + 3] = b3
+            else:
+                for i in range(4):
+                    if o + i < pn:
+                        N0[o + i] = P[o + i, l]
+                        N1[o + i] = P[o + i, l + 1]
+        for o in range(R4, R):
+            M0 = MT[o]
+            a0 = 0.0
+            b0 = 0.0
+            for j in range(J):
+                m0 = M0[j]
+                a0 += m0 * H0[j]
+                b0 += m0 * H1[j]
+            P[o, l] = a0
+            P[o, l + 1] = b0
+            if o < pn:
+                N0[o] = a0
+                N1[o] = b0
+
+
 #: Columns of the one-block product are padded to a multiple of this (AVX-512 doubles
 #: times an unroll of 2: the loop over a pair's history then has no scalar remainder).
 PAD = 16
@@ -726,7 +805,7 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
         J = MT.shape[1]
         Jp = -(-J // PAD) * PAD
         MT = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, Jp - J))))
-        H = np.zeros((T, pn + Jp))
+        H = np.zeros((2 * T, pn + Jp))  # two buffers: see product1_into
     else:
         H = np.zeros((T, 2 * p + MT.shape[1] - p))
     P = np.zeros((MT.shape[0], T))
@@ -744,7 +823,10 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
             NS, diverged, dims, stats):  # fmt: skip
     """:func:`_march` with the substep of :mod:`uq_deltawing.struct_kernel`: ``S``, ``Fl``
     the tile state and flags, ``rows2``, ``rows1``, ``flags`` views of their blocks, ``K``
-    the derivative's constants; the same steps, masks and formulas in the same order."""
+    the derivative's constants; the same steps, masks and formulas in the same order.
+    ``S`` ends with the rows of :func:`~uq_deltawing.kernel_common.end_of_tile_lanes`
+    (the end of step without saturation); a one-block history has two buffers, ``H``'s
+    first and second ``TILE`` rows (:func:`product1_into`)."""
     alpha = cpl.alpha
     tol, max_sub = cpl.tol, cpl.max_sub
     nsub, hs, h, hU, g = smp.nsub, smp.hs, smp.h, smp.hU, smp.g
@@ -758,7 +840,9 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
     Z0, Z1, Z2, Z3, F0, F1, F2, PP, CP, zs, k1, k2, k3, fk, zn, G0, KL, CL = rows2
     HS, GH, GHU, S2, FS, NP = rows1
     first, ham, act, done = flags
-    T = H.shape[0]
+    T = P.shape[1]
+    Hn = H[T:]  # a one-block history's second buffer (product1_into); else no rows
+    H = H[:T]
     E = S[S.shape[0] - len(END_ROWS) * T :]  # the window rows (end_of_tile_lanes)
     lanes = not cpl.saturate  # the cycle tracking of saturation runs end_of_tile
     used = 0
@@ -781,6 +865,8 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
             FS[l] = fscale[b]
             for i in range(H.shape[1]):
                 H[l, i] = 0.0
+            for i in range(H.shape[1] if n_blk == 1 else 0):
+                Hn[l, i] = 0.0
         for i in range(n):
             for l in range(W):
                 KL[i, l] = kl[i, lo + l]
@@ -812,8 +898,8 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
                 for i in range(n):
                     H[l, 2 * p + 1 + i] = h[b] * Z0[i, l]
                     H[l, 2 * p + 1 + n + i] = hU[b] * Z0[n + i, l]
-            if n_blk == 1:
-                product1(MT, H, pn, W, P)
+            if n_blk == 1:  # the new entry goes into Hn's window too
+                product1_into(MT, H, Hn, pn, W, P)
             else:
                 product(MT, H, (pos + 1) * pn, p, W, P)
             for o in range(r):
@@ -874,17 +960,17 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
             else:
                 end_of_tile(k, lo, nl, Z0, smp, cpl, win, diverged)
             # -- commit the new history entry (twice: the window stays contiguous; one
-            # block: once, after the first, which the product does not read)
+            # block: the product wrote it into the other buffer, which becomes H)
             pos = (pos + 1) % n_blk
             a0 = pos * pn
             a1 = (pos + n_blk) * pn
-            if n_blk > 1:
+            if n_blk == 1:
+                H, Hn = Hn, H
+            else:
                 for l in range(W):
                     for j in range(pn):
                         H[l, a0 + j] = P[j, l]
-            for l in range(W):
-                for j in range(pn):
-                    H[l, a1 + j] = P[j, l]
+                        H[l, a1 + j] = P[j, l]
             for l in range(nl if n_div > 0 else 0):
                 if diverged[l]:  # clear the state and history of a sample that diverged
                     for i in range(n2):
@@ -916,5 +1002,6 @@ CACHE_DEPS = (sys.modules[__name__], sk, ck, kernel_common, hamming)
 
 #: The digest of :data:`CACHE_DEPS` in the cache stamps.
 CACHE_DIGEST = kernel_common.guard_cache(
-    [product, product1, _deriv, _work, _march_chunk, _march, _march2], CACHE_DEPS
+    [product, product1, product1_into, _deriv, _work, _march_chunk, _march, _march2],
+    CACHE_DEPS,
 )
