@@ -14,7 +14,8 @@ in registers instead of going through memory once per term. The passes:
   value and the first corrector value;
 - :func:`correct`: one corrector pass (derivative, convergence test on the modal forces,
   the masked update) for the samples not yet converged;
-- :func:`finish`: the final value, its derivative and the shift of the history.
+- :func:`finish`: the final value, its derivative and the shift of the history, in one
+  loop.
 
 The formulas are those of :mod:`uq_deltawing.simd_kernel`, in the same order, except the
 derivative's sums: the linear maps sum over the modes in order and the cubic force is
@@ -184,7 +185,8 @@ def correct(S, Fl, K, tol, W, dims):  # noqa: ANN001
 def finish(S, Fl, K, W, dims):  # noqa: ANN001
     """Final value (Hamming samples, ``ham``; ``zn`` holds the RK4 value of the others),
     its derivative and, for the active samples (``act``), the shift of the state and
-    derivative histories (``F3`` is never read by the scheme, so it is not kept)."""
+    derivative histories (``F3`` is never read by the scheme, so it is not kept); the
+    new value and derivative are written to ``Z0``, ``F0`` only (not ``zn``, ``fk``)."""
     raise NotImplementedError
 
 
@@ -268,12 +270,11 @@ def _ol_finish(S, Fl, K, W, dims):  # noqa: ANN001
             f"{g.s('CP', i)} = c if hb else cp",
         )
     g.deriv()
-    g.add(*(f"{g.s('zn', i)} = {g.z(i)}" for i in range(2 * n)))
-    g.add(*(f"{g.s('fk', i)} = {g.f(i)}" for i in range(2 * n)))
-    shift = _Gen(n)  # a second loop: fused with the first, it is not vectorized
-    shift.add(f"ab = {g.fl('act')}")
+    # the shift in the same loop, from the registers: the new value and its derivative
+    # go to Z0 and F0 only (zn and fk are not read after the pass; as a
+    # second loop the 4n stores and reloads through zn, fk cost a third of the pass)
     for i in range(2 * n):
-        shift.add(
+        g.add(
             f"z0 = {g.s('Z0', i)}",
             f"z1 = {g.s('Z1', i)}",
             f"z2 = {g.s('Z2', i)}",
@@ -281,13 +282,12 @@ def _ol_finish(S, Fl, K, W, dims):  # noqa: ANN001
             f"{g.s('Z3', i)} = z2 if ab else z3",
             f"{g.s('Z2', i)} = z1 if ab else z2",
             f"{g.s('Z1', i)} = z0 if ab else z1",
-            f"{g.s('Z0', i)} = {g.s('zn', i)} if ab else z0",
+            f"{g.s('Z0', i)} = {g.z(i)} if ab else z0",
             f"f0 = {g.s('F0', i)}",
             f"f1 = {g.s('F1', i)}",
             f"f2 = {g.s('F2', i)}",
             f"{g.s('F2', i)} = f1 if ab else f2",
             f"{g.s('F1', i)} = f0 if ab else f1",
-            f"{g.s('F0', i)} = {g.s('fk', i)} if ab else f0",
+            f"{g.s('F0', i)} = {g.f(i)} if ab else f0",
         )
-    tail = ("    for b in range(W):", *shift.lines)
-    return g.compile("finish_impl", "S, Fl, K, W, dims", tail=tail)
+    return g.compile("finish_impl", "S, Fl, K, W, dims")
