@@ -130,12 +130,14 @@ def table(fid: str, states: int, batches: list[int], mach: dict) -> dict:
 
 
 def _timer(fn, args, reps: int) -> float:
+    """Best of three of the process CPU time of ``fn(*args, reps)``, per rep (CPU time,
+    as the totals: on a shared machine the wall time counts the other jobs too)."""
     fn(*args, 1)
     best = math.inf
     for _ in range(3):
-        t = time.perf_counter()
+        t = time.process_time()
         fn(*args, reps)
-        best = min(best, time.perf_counter() - t)
+        best = min(best, time.process_time() - t)
     return best / reps
 
 
