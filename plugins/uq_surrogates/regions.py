@@ -238,7 +238,10 @@ def check_region2_model(value: object) -> str:
 
 GP2_KERNEL = "matern52+linear"  # region 2's Gaussian process: a trend, so it extrapolates
 GP_LOO = ("closed-form", "refit")  # how "auto" gets the Gaussian process's leave-one-out
-_LAST_GP: list = []  # the last region2_gp fit (its data's bytes, the model): "auto" then fit
+#: The last region2_gp fit, ``[(key, model)]`` (key: its data's bytes): "auto" chose it,
+#: then the fit asks for it again. One entry, replaced whole and read once, so a thread
+#: never pairs one fit's key with another's model.
+_LAST_GP: list = [None]
 
 
 def region2_gp(X: NDArray[np.float64], y: NDArray[np.float64]) -> Surrogate:
@@ -254,12 +257,13 @@ def region2_gp(X: NDArray[np.float64], y: NDArray[np.float64]) -> Surrogate:
     Xu, idx = np.unique(X, axis=0, return_index=True)
     yu = np.asarray(y, dtype=float)[idx]
     key = (Xu.shape, Xu.tobytes(), yu.tobytes())
-    if _LAST_GP and _LAST_GP[0] == key:
-        return copy.deepcopy(_LAST_GP[1])
+    last = _LAST_GP[0]
+    if last is not None and last[0] == key:
+        return copy.deepcopy(last[1])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model = GaussianProcess(kernel=GP2_KERNEL).fit(Xu, yu)
-    _LAST_GP[:] = [key, copy.deepcopy(model)]
+    _LAST_GP[0] = (key, copy.deepcopy(model))
     return model
 
 
