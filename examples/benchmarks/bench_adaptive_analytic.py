@@ -272,6 +272,27 @@ CASES = {
                 },
             ),
             (
+                "change-surface (extrapolate, branch, region 2 auto, fill first)",
+                "change-surface",
+                {
+                    "boundary_estimate": "extrapolate",
+                    "branch_boundary": True,
+                    "region2_model": "auto",
+                    "fill_below": 1.0,
+                },
+            ),
+            (
+                "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed)",
+                "change-surface",
+                {
+                    "boundary_estimate": "extrapolate",
+                    "branch_boundary": True,
+                    "region2_model": "auto",
+                    "fill_below": 1.0,
+                    "fill_pool": "undisputed",
+                },
+            ),
+            (
                 "change-surface (extrapolate, branch, region 2 auto, exceedance)",
                 "change-surface",
                 {
@@ -289,6 +310,7 @@ CASES = {
 VARIANTS = {"saturating-onset": ("supercritical-onset", {"onset": "saturating"})}
 MEAN, STD = 1.0, 0.1
 INITIAL: dict[int, int] = {}  # --initial D=N: the adaptive designs' initial LHS size in D-D
+PER_DESIGN = False  # --per-design: each design's region-2 run count and errors
 
 
 def lhs(d: int, n: int, seed: int) -> np.ndarray:
@@ -352,6 +374,9 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, c
         y = full(X)
     s.fit(X, y)
     intervals = s.statistic_intervals(X, y, X_mc, levels)
+    if PER_DESIGN:
+        n2 = int((y > s.threshold_).sum()) if hasattr(s, "threshold_") else -1
+        print(f"  seed {seed}: {len(y)} runs, region 2: {n2}", end="", flush=True)
     return X, [(e["estimate"], e["interval"]) for e in intervals["exceedance"]]
 
 
@@ -370,7 +395,12 @@ def main() -> None:
         default="closed-form",
         help='region2_loo of the rows with region2_model = "auto"',
     )
+    ap.add_argument(
+        "--per-design", action="store_true", help="each design's region-2 runs and errors"
+    )
     args = ap.parse_args()
+    global PER_DESIGN
+    PER_DESIGN = args.per_design
     INITIAL.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     if args.cache:
         import os
@@ -411,6 +441,17 @@ def main() -> None:
                         errors.append(abs(p - p_exact))
                         covered.append(lo <= p_exact <= hi)
                         widths.append(hi - lo)
+                    if PER_DESIGN:
+                        n_l = len(levels)
+                        print(
+                            ", errors "
+                            + ", ".join(f"{e:.4f}" for e in errors[-n_l:])
+                            + ", covered "
+                            + ", ".join(str(bool(c)) for c in covered[-n_l:])
+                            + ", widths "
+                            + ", ".join(f"{w:.3f}" for w in widths[-n_l:]),
+                            flush=True,
+                        )
                 dt = (time.perf_counter() - t0) / args.designs
                 print(
                     f"| {name} ({budget}) | {label} | {'adaptive' if adaptive else 'LHS'} | "

@@ -115,6 +115,19 @@ METHODS = {
                 "committee": "version-space",
             },
         ),
+        (
+            "change-surface classifier (midpoint, region 2 auto, exceedance, version space, "
+            "fill first)",
+            "change-surface",
+            {
+                "boundary": "classifier",
+                "boundary_estimate": "midpoint",
+                "region2_model": "auto",
+                "acquisition": "exceedance",
+                "committee": "version-space",
+                "fill_below": 1.0,
+            },
+        ),
         ("gp", "gp", {}),
     ],
 }

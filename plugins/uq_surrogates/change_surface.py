@@ -44,6 +44,7 @@ from uq_surrogates.regions import (
     check_acquisition,
     check_boundary_estimate,
     check_bracket_budget,
+    check_fill_pool,
     check_region2_loo,
     check_region2_model,
     committee_votes,
@@ -153,6 +154,11 @@ class ChangeSurface(TwoRegionSurrogate):
     fill_below
         ``suggest`` fills a region with at most a quadratic's coefficients of runs first
         while the disputed probability is under this (default 0.1; 1: always first).
+    fill_pool
+        Where that fill looks (n-D): ``"predicted"`` (default), the candidates the fitted
+        boundary puts in the short region; ``"undisputed"``, those of them no committee
+        member disputes (doubt 0; the predicted ones where none is), so that a fill run is
+        not lost to the other region where the boundary is wrong.
 
     Attributes
     ----------
@@ -191,6 +197,7 @@ class ChangeSurface(TwoRegionSurrogate):
         region2_loo: str = "closed-form",
         committee: str = "bootstrap",
         fill_below: float = 0.1,
+        fill_pool: str = "predicted",
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -211,6 +218,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.region2_loo = region2_loo
         self.committee = committee
         self.fill_below = fill_below
+        self.fill_pool = fill_pool
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -360,6 +368,7 @@ class ChangeSurface(TwoRegionSurrogate):
         as_bool(self.branch_boundary, "surrogate.branch_boundary")
         as_choice(self.committee, "surrogate.committee", COMMITTEES)
         as_float(self.fill_below, "surrogate.fill_below", low=0.0, high=1.0)
+        check_fill_pool(self.fill_pool)
         if self.committee == "version-space" and self.boundary != "classifier":
             raise UQInputError(
                 "surrogate.committee",

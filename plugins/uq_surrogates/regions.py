@@ -24,12 +24,14 @@ from numpy.typing import ArrayLike, NDArray
 from uq_surrogates._validation import check_predict_data
 from uq_surrogates.quadratic import monomial_powers, polynomial_features, weighted_lstsq
 from uqcore.errors import UQInputError, plural
+from uqcore.options import as_choice
 from uqcore.surrogate import Surrogate
 from uqcore.surrogate_error import jackknife_variance
 
 GAP_TOLERANCE = 0.002  # boundary band probability below which suggest stops bisecting
 LEVEL_SPACING = 0.25  # standardized distance that keeps level-crossing picks apart
 FILL_BELOW = 0.1  # band probability below which a short region is filled first
+FILL_POOLS = ("predicted", "undisputed")  # where a short region is filled
 COMMITTEE = 24  # bootstrap refits of the boundary's classifier (suggest, intervals)
 
 
@@ -195,6 +197,11 @@ def check_acquisition(value: object) -> str:
             f"use one of {', '.join(ACQUISITIONS)}",
         )
     return str(value)
+
+
+def check_fill_pool(value: object) -> str:
+    """Validate the ``fill_pool`` parameter: one of ``FILL_POOLS``."""
+    return str(as_choice(value, "surrogate.fill_pool", FILL_POOLS))
 
 
 def check_bracket_budget(value: object) -> float | None:
@@ -642,6 +649,10 @@ class TwoRegionSurrogate(Surrogate):
                 return self._bisect(X, C, n, s_c, in_gap & (decided > 0), decided, density)
         if short and p_gap < float(getattr(self, "fill_below", FILL_BELOW)):
             pool = s_c > 0 if short[-1] == 1 else s_c <= 0
+            if check_fill_pool(getattr(self, "fill_pool", "predicted")) == "undisputed":
+                # only where no committee member disputes the region (if any such)
+                sure = pool & (disputed == 0)
+                pool = sure if sure.any() else pool
             return _complete(maximin_indices(X, C, n, pool=pool, weight=density), X, C, n)
         levels = [float(L) for L in ([] if levels is None else levels)]
         levels = [L for L in levels if L > self.threshold_]

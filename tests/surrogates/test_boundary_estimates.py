@@ -127,3 +127,37 @@ def _normal(name):
     from uqcore.params import RandomParameter
 
     return RandomParameter(name, "normal", {"mean": 1.0, "std": 0.1})
+
+
+def test_undisputed_fill_pool_sends_the_fill_runs_into_region_2_in_4d():
+    """boundary-4d from 30 LHS runs (7-9 in region 2, short of a 4-D quadratic's 15):
+    ``fill_below = 1`` fills region 2 first, but where the power-law boundary is wrong
+    the predicted pool loses most fill runs to region 1 (2 of 8 in region 2 here);
+    ``fill_pool = "undisputed"`` (no committee member disputes the region) loses at
+    most one of the eight."""
+    from scipy.stats import norm, qmc
+
+    model = uqcore.load_model("boundary-4d")
+
+    def run(x):
+        return model.evaluate({f"x{k + 1}": x[:, k] for k in range(4)})["y"]
+
+    C = 1.0 + 0.1 * np.random.default_rng(7).standard_normal((2000, 4))
+    landed = {}
+    for pool in ("predicted", "undisputed"):
+        landed[pool] = 0
+        for seed in (0, 3):
+            X = 1.0 + 0.1 * norm.ppf(qmc.LatinHypercube(d=4, seed=seed).random(30))
+            y = run(X)
+            s = uqcore.load_surrogate(
+                "change-surface", boundary_estimate="extrapolate", fill_below=1.0, fill_pool=pool
+            )
+            for _ in range(4):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    x_new = C[s.suggest(X, y, C, 1)]
+                landed[pool] += int((model.margin(x_new) > 0).sum())
+                X, y = np.vstack([X, x_new]), np.concatenate([y, run(x_new)])
+    assert landed["undisputed"] >= 7 and landed["predicted"] <= 4
+    with pytest.raises(UQInputError, match=r"^surrogate\.fill_pool: "):
+        uqcore.load_surrogate("change-surface", fill_pool="sure").check_params()
