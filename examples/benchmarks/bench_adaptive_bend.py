@@ -107,12 +107,22 @@ METHODS = {
             "change-surface",
             CLASSIFIER | EXCEEDANCE | VERSION_SPACE | {"fill_below": 1.0},
         ),
+        (
+            "change-surface classifier (midpoint, region 2 auto, exceedance, version space, "
+            "fill first, undisputed)",
+            "change-surface",
+            CLASSIFIER
+            | EXCEEDANCE
+            | VERSION_SPACE
+            | {"fill_below": 1.0, "fill_pool": "undisputed"},
+        ),
         ("gp", "gp", {}),
     ],
 }
 BUDGET = {1: 8, 2: 15}
 INITIAL = {1: 4, 2: 12}  # the exceedance acquisition: adaptive_initial_size (4, 6)
 OVERRIDE: dict[int, int] = {}  # --initial D=N
+PER_DESIGN = False  # --per-design
 
 
 def lhs(d: int, n: int, seed: int, sigma: float) -> np.ndarray:
@@ -139,6 +149,9 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
         y = np.concatenate([y, full(X_mc[idx])])
     s.fit(X, y)
     report = s.statistic_intervals(X, y, X_mc, levels)
+    if PER_DESIGN:
+        n2 = int((y > s.threshold_).sum()) if hasattr(s, "threshold_") else -1
+        print(f"    seed {seed}: region 2: {n2} of {len(y)}", end="", flush=True)
     return [(e["estimate"], e["interval"]) for e in report["exceedance"]]
 
 
@@ -153,8 +166,13 @@ def main() -> None:
     ap.add_argument("--exclude", nargs="*", default=None, help="label substrings to skip")
     ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
     ap.add_argument("--per-case", action="store_true")
+    ap.add_argument(
+        "--per-design", action="store_true", help="each design's region-2 runs and intervals"
+    )
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
     args = ap.parse_args()
+    global PER_DESIGN
+    PER_DESIGN = args.per_design
     OVERRIDE.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     INITIAL.update(OVERRIDE)
     warnings.simplefilter("ignore")
@@ -207,6 +225,14 @@ def main() -> None:
                             e_case.append(abs(p - p_exact))
                             c_case.append(lo <= p_exact <= hi)
                             w_case.append(hi - lo)
+                            if PER_DESIGN:
+                                print(
+                                    f"; P {p_exact:.3f}: err {abs(p - p_exact):.4f}, "
+                                    f"[{lo:.3f}, {hi:.3f}] {'in' if lo <= p_exact <= hi else 'OUT'}",
+                                    end="",
+                                )
+                        if PER_DESIGN:
+                            print(flush=True)
                     if args.per_case:
                         print(
                             f"|   case {j} | {label} | {kind} | {np.median(e_case):.4f} | "

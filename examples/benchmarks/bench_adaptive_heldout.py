@@ -128,6 +128,20 @@ METHODS = {
                 "fill_below": 1.0,
             },
         ),
+        (
+            "change-surface classifier (midpoint, region 2 auto, exceedance, version space, "
+            "fill first, undisputed)",
+            "change-surface",
+            {
+                "boundary": "classifier",
+                "boundary_estimate": "midpoint",
+                "region2_model": "auto",
+                "acquisition": "exceedance",
+                "committee": "version-space",
+                "fill_below": 1.0,
+                "fill_pool": "undisputed",
+            },
+        ),
         ("gp", "gp", {}),
     ],
 }
