@@ -398,6 +398,11 @@ class TwoRegionSurrogate(Surrogate):
     points fell in) and implement :meth:`_boundary_side` and :meth:`boundary_info` (``True`` where region 2).
     """
 
+    #: ``suggest``'s fill rule: its disputed-probability threshold and its pool (class
+    #: defaults; ``change-surface`` makes them parameters)
+    fill_below: float = FILL_BELOW
+    fill_pool: str = "predicted"
+
     def _boundary_side(self, X: NDArray[np.float64]) -> NDArray[np.bool_]:
         raise NotImplementedError
 
@@ -651,9 +656,9 @@ class TwoRegionSurrogate(Surrogate):
             decided = disputed * self._region_decides(C, above)
             if decided.mean() > budget:
                 return self._bisect(X, C, n, s_c, in_gap & (decided > 0), decided, density)
-        if short and p_gap < float(getattr(self, "fill_below", FILL_BELOW)):
+        if short and p_gap < float(self.fill_below):
             pool = s_c > 0 if short[-1] == 1 else s_c <= 0
-            if check_fill_pool(getattr(self, "fill_pool", "predicted")) == "undisputed":
+            if check_fill_pool(self.fill_pool) == "undisputed":
                 # only where no committee member disputes the region (if any such)
                 sure = pool & (disputed == 0)
                 pool = sure if sure.any() else pool
