@@ -35,6 +35,7 @@ import time
 import warnings
 
 import numpy as np
+from adaptive_rows import VERSION_SPACE_ROWS
 from scipy import stats
 from scipy.stats import qmc
 from uq_surrogates import regions
@@ -192,44 +193,7 @@ CASES = {
                     "acquisition": "exceedance",
                 },
             ),
-            (
-                "change-surface classifier (midpoint, region 2 auto, exceedance, version space)",
-                "change-surface",
-                {
-                    "boundary": "classifier",
-                    "boundary_estimate": "midpoint",
-                    "region2_model": "auto",
-                    "acquisition": "exceedance",
-                    "committee": "version-space",
-                },
-            ),
-            (
-                "change-surface classifier (midpoint, region 2 auto, exceedance, version space, "
-                "fill first)",
-                "change-surface",
-                {
-                    "boundary": "classifier",
-                    "boundary_estimate": "midpoint",
-                    "region2_model": "auto",
-                    "acquisition": "exceedance",
-                    "committee": "version-space",
-                    "fill_below": 1.0,
-                },
-            ),
-            (
-                "change-surface classifier (midpoint, region 2 auto, exceedance, version space, "
-                "fill first, undisputed)",
-                "change-surface",
-                {
-                    "boundary": "classifier",
-                    "boundary_estimate": "midpoint",
-                    "region2_model": "auto",
-                    "acquisition": "exceedance",
-                    "committee": "version-space",
-                    "fill_below": 1.0,
-                    "fill_pool": "undisputed",
-                },
-            ),
+            *VERSION_SPACE_ROWS,
             ("gp", "gp", {}),
         ],
     ),

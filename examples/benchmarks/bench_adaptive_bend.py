@@ -22,6 +22,7 @@ import time
 import warnings
 
 import numpy as np
+from adaptive_rows import VERSION_SPACE_ROWS
 from scipy import stats
 from scipy.stats import qmc
 from uq_surrogates.regions import adaptive_initial_size
@@ -35,7 +36,6 @@ EXCEEDANCE = {"acquisition": "exceedance"}
 GP2 = {"region2_model": "gp"}
 BRACKET = {"bracket_budget": 0.01}
 MIDPOINT = {"boundary_estimate": "midpoint"}
-VERSION_SPACE = {"committee": "version-space"}
 METHODS = {
     # d: [(label, surrogate, params)]
     1: [
@@ -96,26 +96,7 @@ METHODS = {
             "change-surface",
             CLASSIFIER | GP2 | EXCEEDANCE,
         ),
-        (
-            "change-surface classifier (midpoint, region 2 auto, exceedance, version space)",
-            "change-surface",
-            CLASSIFIER | EXCEEDANCE | VERSION_SPACE,
-        ),
-        (
-            "change-surface classifier (midpoint, region 2 auto, exceedance, version space, "
-            "fill first)",
-            "change-surface",
-            CLASSIFIER | EXCEEDANCE | VERSION_SPACE | {"fill_below": 1.0},
-        ),
-        (
-            "change-surface classifier (midpoint, region 2 auto, exceedance, version space, "
-            "fill first, undisputed)",
-            "change-surface",
-            CLASSIFIER
-            | EXCEEDANCE
-            | VERSION_SPACE
-            | {"fill_below": 1.0, "fill_pool": "undisputed"},
-        ),
+        *VERSION_SPACE_ROWS,
         ("gp", "gp", {}),
     ],
 }

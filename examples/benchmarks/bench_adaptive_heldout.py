@@ -37,6 +37,7 @@ import warnings
 from typing import Any
 
 import numpy as np
+from adaptive_rows import VERSION_SPACE_ROWS
 from scipy import stats
 from scipy.optimize import brentq
 from scipy.stats import qmc
@@ -104,44 +105,7 @@ METHODS = {
                 "acquisition": "exceedance",
             },
         ),
-        (
-            "change-surface classifier (midpoint, region 2 auto, exceedance, version space)",
-            "change-surface",
-            {
-                "boundary": "classifier",
-                "boundary_estimate": "midpoint",
-                "region2_model": "auto",
-                "acquisition": "exceedance",
-                "committee": "version-space",
-            },
-        ),
-        (
-            "change-surface classifier (midpoint, region 2 auto, exceedance, version space, "
-            "fill first)",
-            "change-surface",
-            {
-                "boundary": "classifier",
-                "boundary_estimate": "midpoint",
-                "region2_model": "auto",
-                "acquisition": "exceedance",
-                "committee": "version-space",
-                "fill_below": 1.0,
-            },
-        ),
-        (
-            "change-surface classifier (midpoint, region 2 auto, exceedance, version space, "
-            "fill first, undisputed)",
-            "change-surface",
-            {
-                "boundary": "classifier",
-                "boundary_estimate": "midpoint",
-                "region2_model": "auto",
-                "acquisition": "exceedance",
-                "committee": "version-space",
-                "fill_below": 1.0,
-                "fill_pool": "undisputed",
-            },
-        ),
+        *VERSION_SPACE_ROWS,
         ("gp", "gp", {}),
     ],
 }

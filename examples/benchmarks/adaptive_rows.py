@@ -1,0 +1,29 @@
+"""Adaptive-design rows that several benchmarks run: ``(label, surrogate, params)``.
+
+``bench_adaptive_analytic.py`` (curved boundary), ``bench_adaptive_bend.py`` (2-D) and
+``bench_adaptive_heldout.py`` (2-D) import them, so that a row of one label is the same
+method in every table.
+"""
+
+from __future__ import annotations
+
+#: The classifier change surface with "auto" and the exceedance acquisition, under the
+#: version-space committee: alone, filling a short region first, and filling it where
+#: no committee member disputes it.
+_VERSION_SPACE = {
+    "boundary": "classifier",
+    "boundary_estimate": "midpoint",
+    "region2_model": "auto",
+    "acquisition": "exceedance",
+    "committee": "version-space",
+}
+_LABEL = "change-surface classifier (midpoint, region 2 auto, exceedance, version space"
+VERSION_SPACE_ROWS = [
+    (_LABEL + ")", "change-surface", dict(_VERSION_SPACE)),
+    (_LABEL + ", fill first)", "change-surface", _VERSION_SPACE | {"fill_below": 1.0}),
+    (
+        _LABEL + ", fill first, undisputed)",
+        "change-surface",
+        _VERSION_SPACE | {"fill_below": 1.0, "fill_pool": "undisputed"},
+    ),
+]
