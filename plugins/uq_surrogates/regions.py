@@ -223,13 +223,7 @@ def check_bracket_budget(value: object) -> float | None:
 
 def check_region2_loo(value: object) -> str:
     """Validate the ``region2_loo`` parameter (one of :data:`GP_LOO`)."""
-    if value not in GP_LOO:
-        raise UQInputError(
-            "surrogate.region2_loo",
-            f"unknown leave-one-out {value!r}",
-            f"use one of {', '.join(GP_LOO)}",
-        )
-    return str(value)
+    return str(as_choice(value, "surrogate.region2_loo", GP_LOO))
 
 
 def check_region2_model(value: object) -> str:
@@ -285,11 +279,7 @@ def region2_gp_loo(
     refitted in every fold. A row whose point is repeated is predicted by the fit with
     its twin (the fold keeps it).
     """
-    if method not in GP_LOO:
-        raise UQInputError(
-            "gp_loo", f"unknown method {method!r}", f"use one of {', '.join(GP_LOO)}"
-        )
-    if method == "refit":
+    if check_region2_loo(method) == "refit":
         out = np.empty(len(y))
         for i in range(len(y)):
             keep = np.arange(len(y)) != i
