@@ -322,6 +322,17 @@ TOLERANCES = (("1e-10", 1e-10, 50), ("1e-8", 1e-8, 10), ("1e-6 (default)", 1e-6,
               ("1 pass", 1e-30, 1))  # fmt: skip
 
 
+def _timed_march(m: DeltaWingModel, inp: dict) -> tuple:
+    """March ``inp`` on ``m`` after a short compiling march: the result, its CPU seconds
+    and its structural steps (substeps counted)."""
+    batch = m.prepare_inputs(inp)
+    m.march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
+    c = time.process_time()
+    r = m.march(batch)
+    cpu = time.process_time() - c
+    return r, cpu, float((r.n_steps * r.substeps).sum())
+
+
 def tolerances(fid: str, states: int, n_each: int) -> None:
     """rms_tip's change and the cost against the corrector passes, over the studies'
     speeds (version 2, ``aero = "rom"``, 2 s), against the tightest tolerance."""
@@ -334,12 +345,7 @@ def tolerances(fid: str, states: int, n_each: int) -> None:
     for name, tol, cap in TOLERANCES:
         m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states,
                            subiteration_tol=tol, max_subiterations=cap)  # fmt: skip
-        batch = m.prepare_inputs(inp)
-        m.march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
-        c = time.process_time()
-        r = m.march(batch)
-        cpu = time.process_time() - c
-        struct_steps = float((r.n_steps * r.substeps).sum())
+        r, cpu, struct_steps = _timed_march(m, inp)
         got[name] = (r, cpu, r.corrector_passes.sum() / struct_steps)
     ref = got[TOLERANCES[0][0]][0].rms_tip
     dft = got["1e-6 (default)"][0].rms_tip
@@ -415,12 +421,7 @@ def step_bound(fid: str, states: int, n_each: int, load: str = "hold") -> None:
         m = DeltaWingModel(**FIDELITY[fid], aero="rom", rom_states=states, omega_dt_max=w,
                            subiteration_tol=tol, max_subiterations=cap, kernel=kern,
                            substep_load=load)  # fmt: skip
-        batch = m.prepare_inputs(inp)
-        m.march({k: v[:2] for k, v in batch.items()}, sim_time=0.01)  # compiled
-        c = time.process_time()
-        r = m.march(batch)
-        cpu = time.process_time() - c
-        struct_steps = float((r.n_steps * r.substeps).sum())
+        r, cpu, struct_steps = _timed_march(m, inp)
         cp = r.corrector_passes  # (the scalar kernel does not count them)
         got[name] = (r, cpu, math.nan if cp is None else cp.sum() / struct_steps,
                      struct_steps / float(r.n_steps.sum()))  # fmt: skip
