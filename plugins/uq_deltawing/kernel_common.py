@@ -169,6 +169,21 @@ def substep_lanes(k, sub, NS, W, act, ham, first):  # noqa: ANN001
     return n_rk, n_ham
 
 
+@numba.njit(inline="always", error_model="numpy")
+def substep_load(sub, NS, W, GP, GE, G0):  # noqa: ANN001
+    """The wake load of substep ``sub`` (``substep_load = "linear"``) into the lanes
+    ``l < W`` of ``G0``: interpolated to the substep's end from the load at step k
+    (``GP``) to that at step k + 1 (``GE``), ``NS[l]`` substeps per step; the last
+    substep takes ``GE`` exactly, so one substep gives the held load's bits."""
+    for o in range(GP.shape[0]):
+        for l in range(W):
+            if sub + 1 < NS[l]:
+                w = (sub + 1) / NS[l]
+                G0[o, l] = GP[o, l] + w * (GE[o, l] - GP[o, l])
+            else:
+                G0[o, l] = GE[o, l]
+
+
 @numba.njit(fastmath=FASTMATH, inline="always", error_model="numpy")
 def end_of_tile(k, lo, nl, z, smp, cpl, win, diverged):
     """:func:`end_of_step` for the samples ``lo .. lo + nl - 1``, whose states are the

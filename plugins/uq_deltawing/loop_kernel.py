@@ -59,6 +59,7 @@ from uq_deltawing.kernel_common import (
     end_of_tile,
     end_of_tile_lanes,
     substep_lanes,
+    substep_load,
     window_in,
     window_out,
 )
@@ -173,67 +174,17 @@ def product1(MT, H, w0, W, P):
     state, and the input follows it): ``P[o, l] = sum_j MT[o, j] H[l, w0 + j]`` over one
     contiguous run of ``MT.shape[1]`` entries, a whole number of vectors (``MT`` padded
     with zero columns, ``H`` with zeros), so the sums have no scalar remainder; the same
-    fixed order for every pair of samples, as in :func:`product`."""
-    R = MT.shape[0]
-    J = MT.shape[1]
-    R4 = R - R % 4
-    for l in range(0, W, 2):
-        H0 = H[l, w0 : w0 + J]
-        H1 = H[l + 1, w0 : w0 + J]
-        for o in range(0, R4, 4):
-            M0 = MT[o]
-            M1 = MT[o + 1]
-            M2 = MT[o + 2]
-            M3 = MT[o + 3]
-            a0 = 0.0
-            a1 = 0.0
-            a2 = 0.0
-            a3 = 0.0
-            b0 = 0.0
-            b1 = 0.0
-            b2 = 0.0
-            b3 = 0.0
-            for j in range(J):
-                h0 = H0[j]
-                h1 = H1[j]
-                m0 = M0[j]
-                m1 = M1[j]
-                m2 = M2[j]
-                m3 = M3[j]
-                a0 += m0 * h0
-                a1 += m1 * h0
-                a2 += m2 * h0
-                a3 += m3 * h0
-                b0 += m0 * h1
-                b1 += m1 * h1
-                b2 += m2 * h1
-                b3 += m3 * h1
-            P[o, l] = a0
-            P[o + 1, l] = a1
-            P[o + 2, l] = a2
-            P[o + 3, l] = a3
-            P[o, l + 1] = b0
-            P[o + 1, l + 1] = b1
-            P[o + 2, l + 1] = b2
-            P[o + 3, l + 1] = b3
-        for o in range(R4, R):
-            M0 = MT[o]
-            a0 = 0.0
-            b0 = 0.0
-            for j in range(J):
-                m0 = M0[j]
-                a0 += m0 * H0[j]
-                b0 += m0 * H1[j]
-            P[o, l] = a0
-            P[o, l + 1] = b0
+    fixed order for every pair of samples, as in :func:`product`. :func:`product1_into`
+    writing no entry."""
+    product1_into(MT, H, H, w0, 0, W, P)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
-def product1_into(MT, H, Hn, pn, W, P):
+def product1_into(MT, H, Hn, pn, n_new, W, P):
     """:func:`product1` (window at ``pn``) that also writes the new history entry, rows
-    ``o < pn`` of the result, into the window of the other history buffer ``Hn``
+    ``o < n_new`` of the result, into the window of the other history buffer ``Hn``
     (``Hn[l, pn + o]``): the loop then swaps the buffers instead of copying the entry
-    into its history (the commit). The same sums in the same order as :func:`product1`."""
+    into its history (the commit; ``n_new = pn``, the entry's length)."""
     R = MT.shape[0]
     J = MT.shape[1]
     R4 = R - R % 4
@@ -278,7 +229,7 @@ def product1_into(MT, H, Hn, pn, W, P):
             P[o + 1, l + 1] = b1
             P[o + 2, l + 1] = b2
             P[o + 3, l + 1] = b3
-            if o + 3 < pn:
+            if o + 3 < n_new:
                 N0[o] = a0
                 N0[o + 1] = a1
                 N0[o + 2] = a2
@@ -289,7 +240,7 @@ def product1_into(MT, H, Hn, pn, W, P):
                 N1[o + 3] = b3
             else:
                 for i in range(4):
-                    if o + i < pn:
+                    if o + i < n_new:
                         N0[o + i] = P[o + i, l]
                         N1[o + i] = P[o + i, l + 1]
         for o in range(R4, R):
@@ -302,7 +253,7 @@ def product1_into(MT, H, Hn, pn, W, P):
                 b0 += m0 * H1[j]
             P[o, l] = a0
             P[o, l + 1] = b0
-            if o < pn:
+            if o < n_new:
                 N0[o] = a0
                 N1[o] = b0
 
@@ -639,13 +590,7 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
             # -- structure: nsub substeps with the load of step k + 1 (as simd_kernel.step)
             for sub in range(smax):
                 if lin:  # interpolated to the substep's end; the last one exactly k + 1
-                    for o in range(r):
-                        for l in range(W):
-                            if sub + 1 < NS[l]:
-                                w = (sub + 1) / NS[l]
-                                G0[o, l] = G0P[o, l] + w * (G0E[o, l] - G0P[o, l])
-                            else:
-                                G0[o, l] = G0E[o, l]
+                    substep_load(sub, NS, W, G0P, G0E, G0)
                 n_rk, n_ham = substep_lanes(k, sub, NS, W, act, ham, first)
                 if n_rk + n_ham == 0:
                     continue
@@ -908,7 +853,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
                     H[l, 2 * p + 1 + i] = h[b] * Z0[i, l]
                     H[l, 2 * p + 1 + n + i] = hU[b] * Z0[n + i, l]
             if n_blk == 1:  # the new entry goes into Hn's window too
-                product1_into(MT, H, Hn, pn, W, P)
+                product1_into(MT, H, Hn, pn, pn, W, P)
             else:
                 product(MT, H, (pos + 1) * pn, p, W, P)
             for o in range(r):
@@ -919,13 +864,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
             # -- structure: nsub substeps with the load of step k + 1
             for sub in range(smax):
                 if lin:  # interpolated to the substep's end; the last one exactly k + 1
-                    for o in range(r):
-                        for l in range(W):
-                            if sub + 1 < NS[l]:
-                                w = (sub + 1) / NS[l]
-                                G0[o, l] = G0P[o, l] + w * (G0E[o, l] - G0P[o, l])
-                            else:
-                                G0[o, l] = G0E[o, l]
+                    substep_load(sub, NS, W, G0P, G0E, G0)
                 n_rk, n_ham = substep_lanes(k, sub, NS, W, act, ham, first)
                 if n_rk + n_ham == 0:
                     continue

@@ -31,7 +31,7 @@ import numpy as np
 
 from uq_deltawing import hamming, kernel_common
 from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
-from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_step, substep_lanes
+from uq_deltawing.kernel_common import FASTMATH, TILE, end_of_step, substep_lanes, substep_load
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -234,13 +234,7 @@ def step(k, nb, PT, new_out, zh, fh, p_prev, c_prev, smp, cpl, win, yprev):
         _gather(CP, c_prev, lo, T)
         for sub in range(smax):
             if lin:  # interpolated to the substep's end; the last one exactly k + 1
-                for o in range(n):
-                    for l in range(T):
-                        if sub + 1 < NS[l]:
-                            w = (sub + 1) / NS[l]
-                            G0[o, l] = GP[o, l] + w * (GE[o, l] - GP[o, l])
-                        else:
-                            G0[o, l] = GE[o, l]
+                substep_load(sub, NS, T, GP, GE, G0)
             n_rk, n_ham = substep_lanes(k, sub, NS, T, act, ham, first)
             if n_rk + n_ham == 0:
                 continue
