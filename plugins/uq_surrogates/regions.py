@@ -279,7 +279,7 @@ def region2_gp_loo(
     refitted in every fold. A row whose point is repeated is predicted by the fit with
     its twin (the fold keeps it).
     """
-    if check_region2_loo(method) == "refit":
+    if as_choice(method, "gp_loo", GP_LOO) == "refit":
         out = np.empty(len(y))
         for i in range(len(y)):
             keep = np.arange(len(y)) != i
