@@ -17,6 +17,7 @@ Everything here is a pure function of arrays; the time loop lives in
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 
 import numpy as np
@@ -49,6 +50,64 @@ def corrector(z0: Array, z2: Array, f_new: Array, f0: Array, f1: Array, h: Array
 def final(p: Array, c: Array) -> Array:
     """Final value ``c + 9/121 (p - c)``."""
     return c + FINAL * (p - c)
+
+
+def spectral_radius(mu: complex, passes: int | None) -> float:
+    """Spectral radius of one step on ``z' = lambda z`` at ``mu = lambda h``.
+
+    One step (predictor, modifier, corrector, ``passes`` corrector passes, final modifier,
+    the derivative history at the final values) is a linear map of
+    ``(z_n, z_{n-1}, z_{n-2}, z_{n-3}, p_n, c_n)``; ``passes = None`` is the converged
+    corrector. The method is stable at ``mu`` where the radius is at most 1.
+    """
+    amp = np.zeros((6, 6), complex)
+    for j in range(6):
+        z0, z1, z2, z3, pp, cp = np.eye(6)[j]
+        p = z3 + PREDICTOR * mu * (2 * z0 - z1 + 2 * z2)
+        known = 0.125 * (9 * z0 - z2 + 3 * mu * (2 * z0 - z1))
+        if passes is None:
+            c = known / (1 - CORRECTOR * mu)
+        else:
+            c = known + CORRECTOR * mu * (p - MODIFIER * (pp - cp))
+            for _ in range(passes):
+                c = known + CORRECTOR * mu * c
+        amp[:, j] = [c + FINAL * (p - c), z0, z1, z2, p, c]
+    return float(np.abs(np.linalg.eigvals(amp)).max())
+
+
+def damped_ray(damping_ratio: float) -> complex:
+    """``lambda / omega`` of a mode ``q'' + 2 zeta omega q' + omega^2 q = 0``."""
+    return complex(-damping_ratio, np.sqrt(1.0 - damping_ratio**2))
+
+
+def first_unstable(ray: complex, passes: int | None, top: float = 2.0) -> float:
+    """The first ``omega h`` along ``mu = omega h ray`` at which the step grows.
+
+    Scans in steps of 1e-3 for the first spectral radius above ``1 + 1e-12``, then
+    bisects that step to 1e-9; ``inf`` if stable up to ``top``.
+    """
+
+    def grows(wh: float) -> bool:
+        return spectral_radius(wh * ray, passes) > 1 + 1e-12
+
+    prev = 0.0
+    for wh in np.arange(1e-3, top, 1e-3):
+        if grows(float(wh)):
+            lo, hi = prev, float(wh)
+            while hi - lo > 1e-9:
+                mid = 0.5 * (lo + hi)
+                lo, hi = (lo, mid) if grows(mid) else (mid, hi)
+            return hi
+        prev = float(wh)
+    return float("inf")
+
+
+@functools.lru_cache(maxsize=64)
+def stability_limit(damping_ratio: float, passes: int | None) -> float:
+    """The largest stable ``omega h`` of a mode with ``damping_ratio`` (:func:`first_unstable`
+    on its :func:`damped_ray`). With no corrector pass (Hamming's PMECME) it is 0.2743
+    undamped and 0.6836 at the damping ratio 0.01; with one pass 0.7826 and 0.8634."""
+    return first_unstable(damped_ray(damping_ratio), passes)
 
 
 def rk4_step(f: Callable[[Array], Array], z: Array, h: Array) -> Array:

@@ -19,6 +19,7 @@ S_j dCp_j`` over the force points x_j (areas S_j).
 
 from __future__ import annotations
 
+import math
 import os
 import warnings
 from collections.abc import Mapping
@@ -28,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from uq_deltawing import coupled, flutter
+from uq_deltawing import coupled, flutter, hamming
 from uq_deltawing.blas import single_threaded
 from uq_deltawing.geometry import (
     CLAMP_END,
@@ -344,6 +345,17 @@ class DeltaWingModel(Model):
             if not ok:
                 raise UQInputError(
                     f"options.{field_}", f"{problem}, got {getattr(self, field_)!r}", fix
+                )
+        if self.max_subiterations == 0:
+            limit = hamming.stability_limit(self.damping_ratio, 0)
+            if self.omega_dt_max > limit:
+                raise UQInputError(
+                    "options.omega_dt_max",
+                    f"{self.omega_dt_max!r} is above {limit:.4f}, where Hamming's scheme "
+                    f"with no corrector pass (max_subiterations = 0) grows a mode of "
+                    f"damping_ratio {self.damping_ratio:g}",
+                    f"set omega_dt_max <= {math.floor(limit * 1e3) / 1e3:g} or "
+                    "max_subiterations >= 1",
                 )
         self.geometry  # noqa: B018 - validates root_chord and the clamp
         threads_from_env()

@@ -86,3 +86,28 @@ def test_zero_passes_result_does_not_depend_on_the_batch():
     for name in ("rms_tip", "peak_tip", "lco_frequency_hz"):
         got = np.concatenate([p[name] for p in parts])
         assert np.array_equal(got, whole[name], equal_nan=True), name
+
+
+def test_zero_passes_beyond_the_stability_limit_is_a_one_line_error():
+    """PMECME's interval shrinks with the damping (0.684 at 0.01, 0.274 undamped): the
+    model refuses an ``omega_dt_max`` that grows its highest mode, and names both fixes."""
+    from uq_deltawing import hamming
+
+    assert hamming.stability_limit(0.01, 0) == pytest.approx(0.6836, abs=1e-4)
+    assert hamming.stability_limit(0.0, 0) == pytest.approx(0.2743, abs=1e-4)
+    assert hamming.stability_limit(0.01, 1) == pytest.approx(0.8634, abs=1e-4)
+    for zeta in (0.0, 0.01):  # just inside stays below 1, just outside grows
+        lim = hamming.stability_limit(zeta, 0)
+        ray = hamming.damped_ray(zeta)
+        assert hamming.spectral_radius((lim - 1e-6) * ray, 0) <= 1 + 1e-12
+        assert hamming.spectral_radius((lim + 1e-6) * ray, 0) > 1 + 1e-12
+    DeltaWingModel(max_subiterations=0, omega_dt_max=0.6)  # damping 0.01: stable
+    DeltaWingModel(max_subiterations=1, omega_dt_max=0.7, damping_ratio=0.0)  # one pass
+    for opts in ({"omega_dt_max": 0.7}, {"damping_ratio": 0.0}):
+        with pytest.raises(UQInputError, match="^options.omega_dt_max: ") as err:
+            DeltaWingModel(max_subiterations=0, **opts)
+        msg = str(err.value)
+        assert "\n" not in msg and "max_subiterations >= 1" in msg and "omega_dt_max <=" in msg
+    with pytest.raises(UQInputError, match=r"omega_dt_max <= 0\.274 "):
+        DeltaWingModel(max_subiterations=0, damping_ratio=0.0)
+    DeltaWingModel(max_subiterations=0, damping_ratio=0.0, omega_dt_max=0.274)
