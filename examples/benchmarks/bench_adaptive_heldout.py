@@ -32,16 +32,19 @@ Run:  python examples/benchmarks/bench_adaptive_heldout.py [--cases 8] [--design
 from __future__ import annotations
 
 import argparse
+import hashlib
 import time
 import warnings
 from typing import Any
 
 import numpy as np
 from adaptive_rows import VERSION_SPACE_ROWS
+from bench_adaptive_analytic import CASES as ANALYTIC
 from scipy import stats
 from scipy.optimize import brentq
 from scipy.stats import qmc
 from uq_surrogates.regions import adaptive_initial_size
+from uq_testmodels.directional import DirectionalOnset
 from uq_testmodels.onset import SMALL, OnsetModel
 
 import uqcore
@@ -109,14 +112,28 @@ METHODS = {
         ("gp", "gp", {}),
     ],
 }
-BUDGET = {1: 8, 2: 15}
-INITIAL = {1: 4, 2: 12}  # the exceedance acquisition: adaptive_initial_size (4, 6)
+#: The 4-D row of ``bench_adaptive_analytic.py`` that meets the goals on boundary-4d and,
+#: beside it, the same row with the fill rule at its default: taken from that script's
+#: table, so that they are the same methods.
+ROWS_4D = (
+    "change-surface (extrapolate, branch, region 2 auto)",
+    "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed)",
+)
+METHODS[4] = [row for row in ANALYTIC["boundary-4d"][2] if row[0] in ROWS_4D]
+assert len(METHODS[4]) == len(ROWS_4D), "bench_adaptive_analytic's 4-D rows were renamed"
+BUDGET = {1: 8, 2: 15, 4: 40}
+# the exceedance acquisition: adaptive_initial_size (4, 6); 4-D: two quadratics'
+# coefficients, bench_adaptive_analytic's initial design of the boundary acquisition
+INITIAL = {1: 4, 2: 12, 4: 30}
+SEED_4D = 2028  # --seed-4d: the 4-D cases' own generator, drawn once before any fit
 OVERRIDE: dict[int, int] = {}  # --initial D=N
 
 
 def case_model(d: int, params: dict[str, Any]) -> OnsetModel:
-    """An :class:`OnsetModel` with ``d`` inputs and the drawn parameters."""
-    cls = type(f"HeldOut{d}D", (OnsetModel,), {"name": f"heldout-{d}d", "dim": d, "_defaults": {}})
+    """An :class:`OnsetModel` with ``d`` inputs and the drawn parameters (4-D: its curvature
+    along ``params["direction"]``, a :class:`~uq_testmodels.directional.DirectionalOnset`)."""
+    base = DirectionalOnset if "direction" in params else OnsetModel
+    cls = type(f"HeldOut{d}D", (base,), {"name": f"heldout-{d}d", "dim": d, "_defaults": {}})
     return cls(**params)
 
 
@@ -129,10 +146,14 @@ def draw_case(rng: np.random.Generator, d: int) -> dict[str, Any]:
         spread = rng.uniform(0.5, 2.0)  # |w| sigma
         u = rng.standard_normal(d)
         u /= np.linalg.norm(u)
-        if abs(u[0]) < 0.2:  # the first weight must matter (and be nonzero)
+        if d <= 2 and abs(u[0]) < 0.2:  # the first weight must matter (and be nonzero)
             continue
+        extra: dict[str, Any] = {}
+        if d > 2:  # the curvature along its own uniform direction v, not along x1
+            v = rng.standard_normal(d)
+            extra["direction"] = [float(x) for x in v / np.linalg.norm(v)]
         w = spread * u / sigma
-        bend = rng.uniform(-0.5, 0.5) if d == 2 else rng.uniform(-0.15, 0.15)
+        bend = rng.uniform(-0.5, 0.5) if d >= 2 else rng.uniform(-0.15, 0.15)
         k = bend * spread / sigma**2
         if d == 1 and k != 0 and abs(w[0] / (2 * k)) < 4 * sigma:
             continue  # the 1-D parabola turns inside the inputs: two boundaries
@@ -141,14 +162,14 @@ def draw_case(rng: np.random.Generator, d: int) -> dict[str, Any]:
             RandomParameter(f"x{i + 1}", "normal", {"mean": 1.0, "std": sigma}) for i in range(d)
         ]
 
-        def p_region2(c: float, w=w, k=k, random=random, p2=p2) -> float:
-            jump = case_model(d, dict(onset="jump", weights=w, curvature=k, offset=c))
+        def p_region2(c: float, w=w, k=k, random=random, p2=p2, extra=extra) -> float:
+            jump = case_model(d, dict(onset="jump", weights=w, curvature=k, offset=c, **extra))
             return jump.exceedance(SMALL * 1.0, random) - p2  # y > eps h  <=>  m > 0
 
         span = 12 * (spread + abs(k) * sigma**2)
         c = brentq(p_region2, -span, span, xtol=1e-12)
         params = dict(onset=onset, weights=[float(v) for v in w], curvature=float(k))
-        params.update(offset=float(c), height=float(height))
+        params.update(offset=float(c), height=float(height), **extra)
         model = case_model(d, params)
         lo = SMALL * height if onset == "jump" else 1e-12
         hi = height * (1 - 1e-12) if onset == "saturating" else height * (2 + span)
@@ -167,18 +188,24 @@ def lhs(d: int, n: int, seed: int, sigma: float) -> np.ndarray:
     return 1.0 + sigma * stats.norm.ppf(qmc.LatinHypercube(d=d, seed=seed).random(n))
 
 
+def initial_runs(d: int, params: dict[str, Any], adaptive: bool) -> int:
+    """The size of a design's initial LHS (the budget for a fixed design)."""
+    if not adaptive:
+        return BUDGET[d]
+    if params.get("acquisition") == "exceedance" and d not in OVERRIDE:
+        return adaptive_initial_size(d, BUDGET[d])  # it fits provisionally from d + 2 runs
+    return INITIAL[d]
+
+
 def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
-    """The estimates and 95% intervals of P(y > L) from one design."""
+    """The estimates and 95% intervals of P(y > L) from one design, the design and the fit."""
     d, levels = case["d"], case["levels"]
 
     def full(X):
         return model.evaluate({f"x{i + 1}": X[:, i] for i in range(d)})["y"]
 
     s = uqcore.load_surrogate(surrogate, **params)
-    n0 = INITIAL[d]
-    if params.get("acquisition") == "exceedance" and d not in OVERRIDE:
-        n0 = adaptive_initial_size(d, BUDGET[d])  # it fits provisionally from d + 2 runs
-    X = lhs(d, n0 if adaptive else BUDGET[d], seed, case["sigma"])
+    X = lhs(d, initial_runs(d, params, adaptive), seed, case["sigma"])
     y = full(X)
     while len(y) < BUDGET[d]:
         idx = s.suggest(X, y, X_mc, 1, levels=levels)
@@ -186,7 +213,34 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
         y = np.concatenate([y, full(X_mc[idx])])
     s.fit(X, y)
     report = s.statistic_intervals(X, y, X_mc, levels)
-    return [(e["estimate"], e["interval"]) for e in report["exceedance"]]
+    return [(e["estimate"], e["interval"]) for e in report["exceedance"]], X, y, s
+
+
+def diagnose(model, case, s, X, n0, X_mc, exact) -> str:
+    """One design's region-2 run counts and, for a change surface, its error with the true
+    boundary and the fitted regional models ("fit only"), with the fitted boundary and the
+    true branch ("boundary only"), and the misclassified probability."""
+    levels = case["levels"]
+    true2 = model.margin(X) > 0
+    line = f"region-2 runs {int(true2[:n0].sum())}/{n0} initial, {int(true2.sum())}/{len(X)} final"
+    if not hasattr(s, "region_of"):
+        return line
+    t2 = model.margin(X_mc) > 0
+    fit2 = s.region_of(X_mc) == 2
+    f1, f2 = s.models_[0].predict(X_mc), s.models_[1].predict(X_mc)
+    y_mc = model.response(model.margin(X_mc))
+    branch = model.response(np.maximum(model.margin(X_mc), 0.0))
+    fit_only = [np.mean(np.where(t2, f2, f1) > L) for L in levels]
+    bnd_only = [np.mean(np.where(fit2, branch, np.minimum(y_mc, 0.01)) > L) for L in levels]
+    kind = s.boundary_info().get("kind", "?") if hasattr(s, "boundary_info") else "?"
+    return (
+        line
+        + " | fit only "
+        + " ".join(f"{abs(p - pe):.4f}" for p, pe in zip(fit_only, exact))
+        + " | boundary only "
+        + " ".join(f"{abs(p - pe):.4f}" for p, pe in zip(bnd_only, exact))
+        + f" | misclassified {np.mean(fit2 != t2):.4f} | boundary {kind}"
+    )
 
 
 def main() -> None:
@@ -194,33 +248,47 @@ def main() -> None:
     ap.add_argument("--cases", type=int, default=8, help="cases per dimension")
     ap.add_argument("--designs", type=int, default=8)
     ap.add_argument("--mc", type=int, default=20_000)
-    ap.add_argument("--seed", type=int, default=2026)
+    ap.add_argument("--seed", type=int, default=2026, help="the 1-D and 2-D cases' generator")
+    ap.add_argument("--seed-4d", type=int, default=SEED_4D, help="the 4-D cases' generator")
     ap.add_argument("--per-case", action="store_true")
+    ap.add_argument(
+        "--per-design", action="store_true", help="each design's errors and region-2 runs"
+    )
     ap.add_argument("--methods", nargs="*", default=None, help="label substrings to run")
     ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
-    ap.add_argument("--dims", type=int, nargs="*", default=[1, 2])
+    ap.add_argument("--dims", type=int, nargs="*", default=[1, 2], choices=(1, 2, 4))
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
+    ap.add_argument("--save", default=None, help="directory to keep each final design (X, y)")
     args = ap.parse_args()
     OVERRIDE.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     INITIAL.update(OVERRIDE)
     warnings.simplefilter("ignore")
     rng = np.random.default_rng(args.seed)
     cases = [draw_case(rng, d) for d in (1, 2) for _ in range(args.cases)]
+    for j, case in enumerate(cases):
+        case.update(id=str(j), mc_seed=12345 + j)
+    if 4 in args.dims:  # their own generator: the same 4-D cases whatever --cases and --seed
+        rng4 = np.random.default_rng(args.seed_4d)
+        for i in range(args.cases):
+            cases.append(draw_case(rng4, 4) | {"id": f"4d-{i}", "mc_seed": 12345 + 400 + i})
+    cases = [c for c in cases if c["d"] in args.dims]
+    if args.save:
+        import os
+
+        os.makedirs(args.save, exist_ok=True)
     print("| case | d | onset | sigma | P(region 2) | levels | exact P |")
     print("|---|---|---|---:|---:|---|---|")
-    exact_all = []
-    for j, case in enumerate(cases):
+    for case in cases:
         d, sigma = case["d"], case["sigma"]
         random = [
             RandomParameter(f"x{i + 1}", "normal", {"mean": 1.0, "std": sigma}) for i in range(d)
         ]
         model = case_model(d, case["params"])
-        exact = [model.exceedance(L, random) for L in case["levels"]]
-        exact_all.append(exact)
+        case["exact"] = [model.exceedance(L, random) for L in case["levels"]]
         print(
-            f"| {j} | {d} | {case['params']['onset']} | {sigma:.3f} | {case['p2']:.3f} | "
-            f"{', '.join(f'{L:.3f}' for L in case['levels'])} | "
-            f"{', '.join(f'{p:.3f}' for p in exact)} |",
+            f"| {case['id']} | {d} | {case['params']['onset']} | {sigma:.3f} | "
+            f"{case['p2']:.3f} | {', '.join(f'{L:.3f}' for L in case['levels'])} | "
+            f"{', '.join(f'{p:.3f}' for p in case['exact'])} |",
             flush=True,
         )
     print()
@@ -234,36 +302,61 @@ def main() -> None:
             for adaptive in (False, True):
                 if args.only and args.only != ("adaptive" if adaptive else "LHS"):
                     continue
-                errors, covered, widths = [], [], []
+                kind = "adaptive" if adaptive else "LHS"
                 t0 = time.perf_counter()
-                for j, case in enumerate(cases):
-                    if case["d"] != d:
-                        continue
-                    model = case_model(d, case["params"])
-                    X_mc = 1.0 + case["sigma"] * np.random.default_rng(12345 + j).standard_normal(
-                        (args.mc, d)
-                    )
-                    e_case, c_case, w_case = [], [], []
-                    for seed in range(args.designs):
-                        results = run_design(model, case, surrogate, params, seed, X_mc, adaptive)
-                        for p_exact, (p, (lo, hi)) in zip(exact_all[j], results):
+                dim_cases = [c for c in cases if c["d"] == d]
+                per: dict[str, tuple[list, list, list]] = {c["id"]: ([], [], []) for c in dim_cases}
+                # every case's first design, then every case's second, ...: a run cut short
+                # still has every case
+                for seed in range(args.designs):
+                    for case in dim_cases:
+                        model = case_model(d, case["params"])
+                        X_mc = 1.0 + case["sigma"] * np.random.default_rng(
+                            case["mc_seed"]
+                        ).standard_normal((args.mc, d))
+                        t1 = time.perf_counter()
+                        results, X, y, s = run_design(
+                            model, case, surrogate, params, seed, X_mc, adaptive
+                        )
+                        e_case, c_case, w_case = per[case["id"]]
+                        for p_exact, (p, (lo, hi)) in zip(case["exact"], results):
                             e_case.append(abs(p - p_exact))
                             c_case.append(lo <= p_exact <= hi)
                             w_case.append(hi - lo)
+                        if args.save:
+                            tag = f"{label}|{kind}|{case['id']}|{seed}|{args.mc}"
+                            name = hashlib.sha1(tag.encode()).hexdigest()[:16]
+                            np.savez(f"{args.save}/{name}.npz", X=X, y=y, tag=tag)
+                        if args.per_design:
+                            n0 = initial_runs(d, params, adaptive)
+                            print(
+                                f"  {label} {kind} case {case['id']} seed {seed}: errors "
+                                + " ".join(f"{e:.4f}" for e in e_case[-len(results) :])
+                                + " covered "
+                                + " ".join(str(bool(c)) for c in c_case[-len(results) :])
+                                + " widths "
+                                + " ".join(f"{w:.3f}" for w in w_case[-len(results) :])
+                                + " | "
+                                + diagnose(model, case, s, X, n0, X_mc, case["exact"])
+                                + f" | {time.perf_counter() - t1:.0f} s",
+                                flush=True,
+                            )
+                errors, covered, widths = [], [], []
+                for case in dim_cases:
+                    e_case, c_case, w_case = per[case["id"]]
                     if args.per_case:
                         print(
-                            f"| {d} ({BUDGET[d]}) | {label} | "
-                            f"{'adaptive' if adaptive else 'LHS'} | {np.median(e_case):.4f} | "
+                            f"| {d} ({BUDGET[d]}) | {label} | {kind} | {np.median(e_case):.4f} | "
                             f"{np.quantile(e_case, 0.9):.4f} | {np.mean(c_case):.2f} | "
-                            f"{np.mean(w_case):.3f} | {j} |",
+                            f"{np.mean(w_case):.3f} | {case['id']} |",
                             flush=True,
                         )
                     errors += e_case
                     covered += c_case
                     widths += w_case
-                n = sum(c["d"] == d for c in cases) * args.designs
+                n = len(dim_cases) * args.designs
                 print(
-                    f"| {d} ({BUDGET[d]}) | {label} | {'adaptive' if adaptive else 'LHS'} | "
+                    f"| {d} ({BUDGET[d]}) | {label} | {kind} | "
                     f"{np.median(errors):.4f} | {np.quantile(errors, 0.9):.4f} | "
                     f"{np.mean(covered):.2f} | {np.mean(widths):.3f} | "
                     f"{(time.perf_counter() - t0) / n:.1f} |",
