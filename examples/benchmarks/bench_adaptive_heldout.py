@@ -16,7 +16,20 @@ is an :class:`~uq_testmodels.onset.OnsetModel` ``y = F(m(x))`` with
 - two levels, with ``P(y > L) ~ U(0.5, 0.95) P(region 2)`` and
   ``U(0.05, 0.5) P(region 2)``.
 
-The exact ``P(y > L)`` comes from the model's quadrature (``OnsetModel.exceedance``).
+``--dims 4`` adds 4-D cases, drawn the same way from their own generator (``--seed-4d``,
+default 2028, fixed before any surrogate ran on them): ``w``'s direction uniform on the
+sphere, the curvature a rank-one quadratic ``k (v . (x - 1))^2`` along its own uniform
+direction ``v`` (:class:`~uq_testmodels.directional.DirectionalOnset`),
+``k sigma^2 / (|w| sigma) ~ U(-0.5, 0.5)`` as in 2-D; budget 40, the two 4-D rows of
+``bench_adaptive_analytic.py`` (extrapolate, ``branch_boundary``, "auto", boundary
+acquisition from 30 initial runs, with and without ``fill_below = 1``, ``fill_pool =
+"undisputed"``); the Monte Carlo candidates of 4-D case ``i`` from seed 12745 + i.
+
+The exact ``P(y > L)`` comes from the model's quadrature (``OnsetModel.exceedance``; in
+4-D reduced to it, ``DirectionalOnset.reduced``). ``--per-design`` prints each design's
+errors, region-2 run counts and, for a change surface, its error with the true boundary
+("fit only") and with the true branch ("boundary only"); ``--cache DIR`` keeps each final
+design and refits it on the next run instead of choosing it again.
 Budgets are the paper's (8 runs in 1-D, 15 in 2-D); the designs are those of
 ``bench_adaptive_analytic.py`` (an LHS of the budget, or an LHS of 4 / 12 runs, with the
 exceedance acquisition 4 / 6, and then ``suggest`` one run at a time), ``--designs`` random LHS seeds per case. Reported: one
@@ -26,13 +39,14 @@ and with ``--per-case`` one row per case.
 
 Run:  python examples/benchmarks/bench_adaptive_heldout.py [--cases 8] [--designs 8]
       [--mc 20000] [--seed 2026] [--per-case] [--methods LABEL-SUBSTRING ...]
-      [--only LHS|adaptive]
+      [--only LHS|adaptive] [--dims 1 2 4] [--seed-4d 2028] [--per-design] [--cache DIR]
 """
 
 from __future__ import annotations
 
 import argparse
 import hashlib
+import os
 import time
 import warnings
 from typing import Any
@@ -197,16 +211,20 @@ def initial_runs(d: int, params: dict[str, Any], adaptive: bool) -> int:
     return INITIAL[d]
 
 
-def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
-    """The estimates and 95% intervals of P(y > L) from one design, the design and the fit."""
+def run_design(model, case, surrogate, params, seed, X_mc, adaptive, saved=None):
+    """The estimates and 95% intervals of P(y > L) from one design, the design and the fit
+    (``saved``: the design's (X, y) from ``--cache``, refitted, not chosen again)."""
     d, levels = case["d"], case["levels"]
 
     def full(X):
         return model.evaluate({f"x{i + 1}": X[:, i] for i in range(d)})["y"]
 
     s = uqcore.load_surrogate(surrogate, **params)
-    X = lhs(d, initial_runs(d, params, adaptive), seed, case["sigma"])
-    y = full(X)
+    if saved is not None:
+        X, y = saved
+    else:
+        X = lhs(d, initial_runs(d, params, adaptive), seed, case["sigma"])
+        y = full(X)
     while len(y) < BUDGET[d]:
         idx = s.suggest(X, y, X_mc, 1, levels=levels)
         X = np.vstack([X, X_mc[idx]])
@@ -258,7 +276,11 @@ def main() -> None:
     ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
     ap.add_argument("--dims", type=int, nargs="*", default=[1, 2], choices=(1, 2, 4))
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
-    ap.add_argument("--save", default=None, help="directory to keep each final design (X, y)")
+    ap.add_argument(
+        "--cache",
+        default=None,
+        help="directory of final designs (X, y): each kept there, reused (refitted) if there",
+    )
     args = ap.parse_args()
     OVERRIDE.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     INITIAL.update(OVERRIDE)
@@ -266,16 +288,17 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     cases = [draw_case(rng, d) for d in (1, 2) for _ in range(args.cases)]
     for j, case in enumerate(cases):
-        case.update(id=str(j), mc_seed=12345 + j)
+        case.update(id=str(j), mc_seed=12345 + j, seed=args.seed)
     if 4 in args.dims:  # their own generator: the same 4-D cases whatever --cases and --seed
         rng4 = np.random.default_rng(args.seed_4d)
         for i in range(args.cases):
-            cases.append(draw_case(rng4, 4) | {"id": f"4d-{i}", "mc_seed": 12345 + 400 + i})
+            cases.append(
+                draw_case(rng4, 4)
+                | {"id": f"4d-{i}", "mc_seed": 12345 + 400 + i, "seed": args.seed_4d}
+            )
     cases = [c for c in cases if c["d"] in args.dims]
-    if args.save:
-        import os
-
-        os.makedirs(args.save, exist_ok=True)
+    if args.cache:
+        os.makedirs(args.cache, exist_ok=True)
     print("| case | d | onset | sigma | P(region 2) | levels | exact P |")
     print("|---|---|---|---:|---:|---|---|")
     for case in cases:
@@ -315,18 +338,22 @@ def main() -> None:
                             case["mc_seed"]
                         ).standard_normal((args.mc, d))
                         t1 = time.perf_counter()
+                        tag = f"{label}|{kind}|{case['seed']}:{case['id']}|{seed}|{args.mc}"
+                        path = f"{args.cache}/{hashlib.sha1(tag.encode()).hexdigest()[:16]}.npz"
+                        saved = None
+                        if args.cache and os.path.exists(path):
+                            with np.load(path) as f:
+                                saved = (f["X"], f["y"])
                         results, X, y, s = run_design(
-                            model, case, surrogate, params, seed, X_mc, adaptive
+                            model, case, surrogate, params, seed, X_mc, adaptive, saved
                         )
+                        if args.cache and saved is None:
+                            np.savez(path, X=X, y=y)
                         e_case, c_case, w_case = per[case["id"]]
                         for p_exact, (p, (lo, hi)) in zip(case["exact"], results):
                             e_case.append(abs(p - p_exact))
                             c_case.append(lo <= p_exact <= hi)
                             w_case.append(hi - lo)
-                        if args.save:
-                            tag = f"{label}|{kind}|{case['id']}|{seed}|{args.mc}"
-                            name = hashlib.sha1(tag.encode()).hexdigest()[:16]
-                            np.savez(f"{args.save}/{name}.npz", X=X, y=y, tag=tag)
                         if args.per_design:
                             n0 = initial_runs(d, params, adaptive)
                             print(
