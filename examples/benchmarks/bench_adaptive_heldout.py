@@ -29,7 +29,9 @@ The exact ``P(y > L)`` comes from the model's quadrature (``OnsetModel.exceedanc
 4-D reduced to it, ``DirectionalOnset.reduced``). ``--per-design`` prints each design's
 errors, region-2 run counts and, for a change surface, its error with the true boundary
 ("fit only") and with the true branch ("boundary only"); ``--cache DIR`` keeps each final
-design and refits it on the next run instead of choosing it again.
+design and refits it on the next run instead of choosing it again (valid only while
+``suggest`` is unchanged).
+
 Budgets are the paper's (8 runs in 1-D, 15 in 2-D); the designs are those of
 ``bench_adaptive_analytic.py`` (an LHS of the budget, or an LHS of 4 / 12 runs, with the
 exceedance acquisition 4 / 6, and then ``suggest`` one run at a time), ``--designs`` random LHS seeds per case. Reported: one
