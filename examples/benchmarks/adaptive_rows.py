@@ -9,7 +9,8 @@ from __future__ import annotations
 
 #: The classifier change surface with "auto" and the exceedance acquisition, under the
 #: version-space committee: alone, filling a short region first, and filling it where
-#: no committee member disputes it.
+#: no committee member disputes it; and filling first with the boundary the region-2
+#: fit's level set where it separates the runs (``branch_level``).
 _VERSION_SPACE = {
     "boundary": "classifier",
     "boundary_estimate": "midpoint",
@@ -25,5 +26,10 @@ VERSION_SPACE_ROWS = [
         _LABEL + ", fill first, undisputed)",
         "change-surface",
         _VERSION_SPACE | {"fill_below": 1.0, "fill_pool": "undisputed"},
+    ),
+    (
+        _LABEL + ", fill first, branch level)",
+        "change-surface",
+        _VERSION_SPACE | {"fill_below": 1.0, "branch_level": True},
     ),
 ]

@@ -12,12 +12,17 @@ coverage and mean width of the 95% interval of ``statistic_intervals``.
 
 Run:  python examples/benchmarks/bench_adaptive_bend.py [--cases 4] [--designs 20]
       [--mc 20000] [--seed 11] [--methods LABEL-SUBSTRING ...] [--only LHS|adaptive]
-      [--per-case]
+      [--per-case] [--per-design] [--cache DIR]
+
+``--cache DIR`` keeps each final adaptive design (X, y) in ``DIR`` and reuses it on the
+next run: valid only while ``suggest`` is unchanged (use it to take designs apart).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
+import os
 import time
 import warnings
 
@@ -104,6 +109,7 @@ BUDGET = {1: 8, 2: 15}
 INITIAL = {1: 4, 2: 12}  # the exceedance acquisition: adaptive_initial_size (4, 6)
 OVERRIDE: dict[int, int] = {}  # --initial D=N
 PER_DESIGN = False  # --per-design
+CACHE: str | None = None  # --cache DIR
 
 
 def lhs(d: int, n: int, seed: int, sigma: float) -> np.ndarray:
@@ -122,12 +128,23 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
     n0 = INITIAL[d]
     if params.get("acquisition") == "exceedance" and d not in OVERRIDE:
         n0 = adaptive_initial_size(d, BUDGET[d])  # it fits provisionally from d + 2 runs
-    X = lhs(d, n0 if adaptive else BUDGET[d], seed, case["sigma"])
-    y = full(X)
-    while len(y) < BUDGET[d]:
-        idx = s.suggest(X, y, X_mc, 1, levels=levels)
-        X = np.vstack([X, X_mc[idx]])
-        y = np.concatenate([y, full(X_mc[idx])])
+    path = None
+    if CACHE is not None and adaptive:
+        key = repr((sorted(case["params"].items()), case["sigma"], levels, surrogate))
+        key += repr((sorted(params.items()), seed, len(X_mc), n0, BUDGET[d]))
+        path = os.path.join(CACHE, hashlib.sha1(key.encode()).hexdigest()[:16] + ".npz")
+    if path is not None and os.path.exists(path):
+        saved = np.load(path)
+        X, y = saved["X"], saved["y"]
+    else:
+        X = lhs(d, n0 if adaptive else BUDGET[d], seed, case["sigma"])
+        y = full(X)
+        while len(y) < BUDGET[d]:
+            idx = s.suggest(X, y, X_mc, 1, levels=levels)
+            X = np.vstack([X, X_mc[idx]])
+            y = np.concatenate([y, full(X_mc[idx])])
+        if path is not None:
+            np.savez(path, X=X, y=y)
     s.fit(X, y)
     report = s.statistic_intervals(X, y, X_mc, levels)
     if PER_DESIGN:
@@ -151,9 +168,13 @@ def main() -> None:
         "--per-design", action="store_true", help="each design's region-2 runs and intervals"
     )
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
+    ap.add_argument("--cache", default=None, help="directory of saved adaptive designs")
     args = ap.parse_args()
-    global PER_DESIGN
+    global PER_DESIGN, CACHE
     PER_DESIGN = args.per_design
+    if args.cache:
+        os.makedirs(args.cache, exist_ok=True)
+        CACHE = args.cache
     OVERRIDE.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     INITIAL.update(OVERRIDE)
     warnings.simplefilter("ignore")

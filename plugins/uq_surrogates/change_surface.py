@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
+from math import comb
 from typing import Any
 
 import numpy as np
@@ -159,6 +160,16 @@ class ChangeSurface(TwoRegionSurrogate):
         boundary puts in the short region; ``"undisputed"``, those of them no committee
         member disputes (doubt 0; the predicted ones where none is), so that a fill run is
         not lost to the other region where the boundary is wrong.
+    branch_level
+        In n-D, once region 2 has more runs than a quadratic's coefficients: where the
+        region-2 fit ``f2`` is higher on every region-2 run than on every region-1 run
+        (a branch that grows away from its onset, ``y = F(m(x))`` with ``F`` increasing,
+        whose level sets are the boundary's parallels), the boundary is the level set
+        ``f2 = c``, ``c`` the middle of that gap; its doubt is then the gap (as a change
+        line's level: ``suggest`` bisects it, the exceedance acquisition's region-2
+        probability rises linearly across it) and the interval's committee is the
+        region-2 fit's leave-one-out refits, each at the middle of its own gap.
+        Elsewhere the boundary of ``boundary``, as without it. Default ``False``.
 
     Attributes
     ----------
@@ -198,6 +209,7 @@ class ChangeSurface(TwoRegionSurrogate):
         committee: str = "bootstrap",
         fill_below: float = 0.1,
         fill_pool: str = "predicted",
+        branch_level: bool = False,
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -219,6 +231,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.committee = committee
         self.fill_below = fill_below
         self.fill_pool = fill_pool
+        self.branch_level = branch_level
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -250,6 +263,9 @@ class ChangeSurface(TwoRegionSurrogate):
     def _signed_score(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
         branch = getattr(self, "branch_", None)
         if branch is not None:  # the region-2 branch's level set (branch_boundary)
+            level = getattr(self, "branch_level_", None)
+            if level is not None:  # branch_level: the region-2 fit itself at level c
+                return branch.predict(X) - level
             return branch.predict(X) - self.threshold_ * abs(self.threshold_)
         return self.side_ * (self._decision(self._coords(X)) - self.level_)
 
@@ -275,6 +291,8 @@ class ChangeSurface(TwoRegionSurrogate):
         with the fitted boundary, on the region of each candidate; the doubt is
         ``2 min(q, 1 - q)`` for the fraction ``q`` voting region 2 (1: an even split).
         """
+        if self._on_branch_level:
+            return in_gap.astype(float)  # the level c is the only freedom left
         if self._version_space is not None:
             # the version space holds every level the gap allows: its vote alone
             q = self._version_space.votes(augment(self._committee_features(C)))
@@ -289,7 +307,7 @@ class ChangeSurface(TwoRegionSurrogate):
         where it is unanimous but the candidate lies inside the gap, the gap's linear
         probability (the base class's, the only freedom in 1-D)."""
         q_gap = super()._region2_probability(X, y, C, s_c, gap)
-        if X.shape[1] == 1:
+        if X.shape[1] == 1 or self._on_branch_level:
             return q_gap
         if self._version_space is not None:
             return self._version_space.votes(augment(self._committee_features(C)))
@@ -302,7 +320,11 @@ class ChangeSurface(TwoRegionSurrogate):
     def _interval_committee(self, X, y, X_mc) -> NDArray[np.bool_]:
         """The committee of :meth:`_boundary_doubt` for a classifier boundary (of degree
         2 or more); for the power law (a hyperplane in log coordinates, which cannot see
-        its own curvature error) the base class's degree-2 committee."""
+        its own curvature error) the base class's degree-2 committee. On the branch's
+        level set (``branch_level``) the level sets of the region-2 fit's leave-one-out
+        refits (a Gaussian process: ``mu -+ 2 sigma``), each at the middle of its gap."""
+        if self._on_branch_level:
+            return self._branch_level_votes(X, y, X_mc)
         if self._version_space is not None:
             S = self._version_space.samples
             members = S[np.linspace(0, len(S) - 1, INTERVAL_MEMBERS).astype(int)]
@@ -311,6 +333,42 @@ class ChangeSurface(TwoRegionSurrogate):
             return super()._interval_committee(X, y, X_mc)
         F, Fc = self._committee_features(X), self._committee_features(X_mc)
         return committee_votes(F, y > self.threshold_, Fc, float(self.C))
+
+    @property
+    def _on_branch_level(self) -> bool:
+        """Whether the fitted boundary is the region-2 fit's level set (``branch_level``)."""
+        return getattr(self, "branch_level_", None) is not None
+
+    @staticmethod
+    def _separating_level(g: NDArray[np.float64], region2: NDArray[np.bool_]) -> float | None:
+        """The middle of the gap between ``g`` on the region-1 and the region-2 runs, or
+        None where some region-1 run is as high as a region-2 run."""
+        lo, hi = float(g[~region2].max()), float(g[region2].min())
+        return 0.5 * (lo + hi) if hi > lo else None
+
+    def _branch_level_votes(
+        self, X: NDArray[np.float64], y: NDArray[np.float64], X_mc: NDArray[np.float64]
+    ) -> NDArray[np.bool_]:
+        """Region-2 votes on ``X_mc`` of the level sets of the region-2 fit's leave-one-out
+        refits (or of a Gaussian process's ``mu -+ 2 sigma``), each at its own middle."""
+        region2 = y > self.threshold_
+        fits: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+        if self._has_posterior(1):
+            mu, sd = self.models_[1].predict(X, return_std=True)
+            mu_c, sd_c = self.models_[1].predict(X_mc, return_std=True)
+            fits = [(mu + k * sd, mu_c + k * sd_c) for k in (-2.0, 2.0)]
+        else:
+            fits = [
+                (model.predict(X), model.predict(X_mc))
+                for k, model in self._leave_one_out_models(X, y)
+                if k == 1
+            ]
+        votes = []
+        for g, g_mc in fits:
+            c = self._separating_level(np.asarray(g, float), region2)
+            if c is not None:
+                votes.append(np.asarray(g_mc, float) > c)
+        return np.array(votes, dtype=bool).reshape(len(votes), len(X_mc))
 
     @property
     def _version_space(self) -> VersionSpace | None:
@@ -322,7 +380,7 @@ class ChangeSurface(TwoRegionSurrogate):
     def _committee_rows(self, votes, s, f, levels, confidence) -> NDArray[np.float64]:
         """With the version space, the quantiles of the statistics over its members (the
         boundary's credible range at ``confidence``); else the base class's envelope."""
-        if self._version_space is None or not len(votes):
+        if self._version_space is None or not len(votes) or self._on_branch_level:
             return super()._committee_rows(votes, s, f, levels, confidence)
         from uqcore import surrogate_error as se
 
@@ -366,6 +424,7 @@ class ChangeSurface(TwoRegionSurrogate):
         as_int(self.classifier_degree, "surrogate.classifier_degree", low=1, high=10)
         as_float(self.C, "surrogate.C", low=0.0, low_open=True)
         as_bool(self.branch_boundary, "surrogate.branch_boundary")
+        as_bool(self.branch_level, "surrogate.branch_level")
         as_choice(self.committee, "surrogate.committee", COMMITTEES)
         as_float(self.fill_below, "surrogate.fill_below", low=0.0, high=1.0)
         check_fill_pool(self.fill_pool)
@@ -432,7 +491,8 @@ class ChangeSurface(TwoRegionSurrogate):
         X, y = check_fit_data(self, X, y)
         self._check_params(X)
         estimate = check_boundary_estimate(self.boundary_estimate)
-        self.branch_ = None  # set below where branch_boundary applies
+        self.branch_ = None  # set below where branch_boundary or branch_level applies
+        self.branch_level_: float | None = None
         specs = self._region_specs()
         d = X.shape[1]
         self.threshold_, region2 = self._split(y)
@@ -566,6 +626,22 @@ class ChangeSurface(TwoRegionSurrogate):
                 params = {**params, "squared": True}
             models.append(self._fit_region_model(name, params, Xk, yk, wk, k + 1))
         self.models_ = models
+        n2 = int(region2.sum())
+        if bool(self.branch_level) and d > 1 and self.branch_ is None and n2 > comb(d + 2, 2):
+            c = self._separating_level(models[1].predict(X), region2)
+            if c is not None:
+                # the region-2 fit separates the runs: its level set is the boundary, and
+                # region 1 is refitted with anchors on it
+                self.branch_, self.branch_level_ = models[1], c
+                self.level_, self.side_, self.n_misclassified_ = 0.0, 1, 0
+                name, params = specs[0]
+                Xk, yk, wk = X[~region2], y[~region2], np.ones(int((~region2).sum()))
+                if w_anchor > 0:
+                    Xa, wa = self._branch_anchors(V1, V2, w_anchor)
+                    Xk = np.vstack([Xk, Xa])
+                    yk = np.concatenate([yk, np.full(len(Xa), self.threshold_)])
+                    wk = np.concatenate([wk, wa])
+                models[0] = self._fit_region_model(name, params, Xk, yk, wk, 1)
         return self
 
     def _informative(self, objective, anchors, V, region2) -> bool:
@@ -669,6 +745,14 @@ class ChangeSurface(TwoRegionSurrogate):
         if self.single_region_:
             return {"kind": "none", "region": int(self.single_region_)}
         side = "above" if self.side_ > 0 else "below"
+        if getattr(self, "branch_level_", None) is not None:
+            return {
+                "kind": "branch-level",
+                "equation": "f2(x) = level, f2 the region-2 fit",
+                "level": float(self.branch_level_),
+                "threshold": float(self.threshold_),
+                "region2_side": "above",
+            }
         if getattr(self, "branch_", None) is not None:
             return {
                 "kind": "branch",
