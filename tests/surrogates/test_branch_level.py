@@ -81,7 +81,9 @@ def test_branch_level_doubt_is_its_gap_and_it_round_trips(tmp_path):
     g = s.models_[1].predict(X)
     region2 = y > s.threshold_
     lo, hi = s._gap(X, y)
-    np.testing.assert_allclose([lo, hi], np.array([g[~region2].max(), g[region2].min()]) - s.branch_level_)
+    np.testing.assert_allclose(
+        [lo, hi], np.array([g[~region2].max(), g[region2].min()]) - s.branch_level_
+    )
     np.testing.assert_allclose(lo, -hi)  # the middle of the gap
     s_c = s._signed_score(C)
     q = s._region2_probability(X, y, C, s_c, (lo, hi))
