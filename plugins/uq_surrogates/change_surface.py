@@ -354,8 +354,8 @@ class ChangeSurface(TwoRegionSurrogate):
         region2 = y > self.threshold_
         fits: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
         if self._has_posterior(1):
-            mu, sd = self.models_[1].predict(X, return_std=True)
-            mu_c, sd_c = self.models_[1].predict(X_mc, return_std=True)
+            mu, sd = self.models_[1].predict(X), self._posterior_sd(1, X)
+            mu_c, sd_c = self.models_[1].predict(X_mc), self._posterior_sd(1, X_mc)
             fits = [(mu + k * sd, mu_c + k * sd_c) for k in (-2.0, 2.0)]
         else:
             fits = [
@@ -745,11 +745,12 @@ class ChangeSurface(TwoRegionSurrogate):
         if self.single_region_:
             return {"kind": "none", "region": int(self.single_region_)}
         side = "above" if self.side_ > 0 else "below"
-        if getattr(self, "branch_level_", None) is not None:
+        level = getattr(self, "branch_level_", None)
+        if level is not None:
             return {
                 "kind": "branch-level",
                 "equation": "f2(x) = level, f2 the region-2 fit",
-                "level": float(self.branch_level_),
+                "level": float(level),
                 "threshold": float(self.threshold_),
                 "region2_side": "above",
             }
