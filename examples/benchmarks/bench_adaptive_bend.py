@@ -117,8 +117,11 @@ def lhs(d: int, n: int, seed: int, sigma: float) -> np.ndarray:
     return 1.0 + sigma * stats.norm.ppf(qmc.LatinHypercube(d=d, seed=seed).random(n))
 
 
-def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
-    """The estimates and 95% intervals of P(y > L) from one design."""
+def run_design(model, case, surrogate, params, seed, X_mc, adaptive, exact=None):
+    """The estimates and 95% intervals of P(y > L) from one design (with ``--per-design``
+    and the ``exact`` P, also the signed errors of the fitted regional models with the
+    true boundary, "fit only", and of the fitted boundary with the true branch,
+    "boundary only", the misclassified probability and the region-2 model)."""
     d, levels = case["d"], case["levels"]
 
     def full(X):
@@ -150,6 +153,22 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
     if PER_DESIGN:
         n2 = int((y > s.threshold_).sum()) if hasattr(s, "threshold_") else -1
         print(f"    seed {seed}: region 2: {n2} of {len(y)}", end="", flush=True)
+        if exact is not None and hasattr(s, "models_"):
+            true2 = model.margin(X_mc) > 0
+            fit2 = s.region_of(X_mc) == 2
+            f1, f2 = s.models_[0].predict(X_mc), s.models_[1].predict(X_mc)
+            branch = model.response(np.maximum(model.margin(X_mc), 0.0))
+            fit_only = [np.mean(np.where(true2, f2, f1) > L) - p for L, p in zip(levels, exact)]
+            bnd_only = [np.mean(np.where(fit2, branch, 0.0) > L) - p for L, p in zip(levels, exact)]
+            print(
+                " (fit only "
+                + ", ".join(f"{e:+.4f}" for e in fit_only)
+                + "; boundary only "
+                + ", ".join(f"{e:+.4f}" for e in bnd_only)
+                + f"; misclassified {np.mean(fit2 != true2):.4f}; boundary "
+                + f"{s.boundary_info()['kind']}, region 2 {type(s.models_[1]).__name__})",
+                end="",
+            )
     return [(e["estimate"], e["interval"]) for e in report["exceedance"]]
 
 
@@ -222,7 +241,9 @@ def main() -> None:
                     X_mc = 1.0 + case["sigma"] * rng_mc.standard_normal((args.mc, d))
                     e_case, c_case, w_case = [], [], []
                     for seed in range(args.designs):
-                        results = run_design(model, case, surrogate, params, seed, X_mc, adaptive)
+                        results = run_design(
+                            model, case, surrogate, params, seed, X_mc, adaptive, exact_all[j]
+                        )
                         for p_exact, (p, (lo, hi)) in zip(exact_all[j], results):
                             e_case.append(abs(p - p_exact))
                             c_case.append(lo <= p_exact <= hi)
