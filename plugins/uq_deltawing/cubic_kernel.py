@@ -82,10 +82,28 @@ def plan(
     return C.ravel(), pi, ti, lj
 
 
+#: Byte alignment of the scratch arrays of :func:`scratch` (a cache line): their rows are
+#: ``TILE`` doubles, so every row starts on a line and a vector load of four samples never
+#: spans two lines. NumPy's allocations are aligned to 16 bytes only: with a row start 16
+#: or 48 bytes into a line half the 256-bit loads of :func:`fused_gemm` were split loads
+#: (15 % of a derivative, 10 modes, one tile; the same bits).
+ALIGN = 64
+
+
+def aligned_zeros(k: int) -> NDArray[np.float64]:
+    """``np.zeros(k)`` starting on an :data:`ALIGN`-byte boundary (a view of a slightly
+    larger array)."""
+    pad = ALIGN // 8
+    buf = np.zeros(k + pad)
+    off = (-(buf.ctypes.data // 8)) % pad
+    return buf[off : off + k]
+
+
 def scratch(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The flat work arrays of :func:`deriv` for one tile: ``P`` (the pair products, then
-    ``g h`` and ``g h / U``) and ``F`` (the ``2n`` rows of the linear and cubic sums)."""
-    return np.zeros((n * (n + 1) // 2 + 2) * TILE), np.zeros(2 * n * TILE)
+    ``g h`` and ``g h / U``) and ``F`` (the ``2n`` rows of the linear and cubic sums), each
+    aligned to :data:`ALIGN` bytes."""
+    return aligned_zeros((n * (n + 1) // 2 + 2) * TILE), aligned_zeros(2 * n * TILE)
 
 
 def deriv_flops(n: int, padding: bool = True) -> int:

@@ -564,13 +564,19 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
         pos = n_blk - 1  # the window is blocks pos + 1 .. pos + n_blk
         for k in range(smp.n_steps[lo]):
             smax = 0
+            last = 0
             for l in range(W):
                 b = lo + l
                 # samples past nl (padding) take part masked out, never active
                 NS[l] = 0 if (l >= nl or failed[b] or smp.n_steps[b] <= k) else nsub[b]
                 smax = max(smax, NS[l])
+                last = l + 1 if NS[l] > 0 else last
             if smax == 0:  # every sample of the tile has failed or settled
                 break
+            # the lanes past the last live one are done for good (a sample's steps and
+            # failure only end): drop them, as a smaller tile (each lane's arithmetic is
+            # its own, so the same bits)
+            W = last + (last & 1)
             # -- aerodynamics: the input u_k of step k, then one product gives the new
             # history entry and the wake part of y_{k+1} (times g: G0)
             for l in range(W):
@@ -677,14 +683,20 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
                             CP[i, b] = zc[i, b] if hb else CP[i, b]
                 # shift the history of the active samples; the new state and derivative
                 _dv(zn, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W, bk)
-                _shift(Z3, Z2, act, W)
-                _shift(Z2, Z1, act, W)
-                _shift(Z1, Z0, act, W)
-                _shift(Z0, zn, act, W)
-                _shift(F3, F2, act, W)
-                _shift(F2, F1, act, W)
-                _shift(F1, F0, act, W)
-                _shift(F0, f, act, W)
+                every = True  # every live sample takes this substep
+                for b in range(min(nl, W)):
+                    every = every and act[b]
+                if every:  # rotate the buffers instead of copying them (F3 is not read)
+                    Z3, Z2, Z1, Z0, zn = Z2, Z1, Z0, zn, Z3
+                    F2, F1, F0, f = F1, F0, f, F2
+                else:
+                    _shift(Z3, Z2, act, W)
+                    _shift(Z2, Z1, act, W)
+                    _shift(Z1, Z0, act, W)
+                    _shift(Z0, zn, act, W)
+                    _shift(F2, F1, act, W)
+                    _shift(F1, F0, act, W)
+                    _shift(F0, f, act, W)
             if lin:
                 for o in range(r):
                     for l in range(W):

@@ -105,6 +105,51 @@ def test_blocked_path_does_not_depend_on_the_batch(five_modes, monkeypatch):
     assert np.array_equal(threaded.rms_tip, whole.rms_tip, equal_nan=True)
 
 
+def test_scratch_rows_start_on_a_cache_line():
+    """The derivative's scratch arrays start on a 64-byte line (so do their rows, TILE
+    doubles each), and are zero."""
+    for n in (5, 10):
+        for a in ck.scratch(n):
+            assert a.ctypes.data % ck.ALIGN == 0 and not a.any()
+    assert ck.scratch(10)[0].size == (55 + 2) * TILE and ck.scratch(10)[1].size == 20 * TILE
+    for k in (1, 7, 640):
+        a = ck.aligned_zeros(k)
+        assert a.shape == (k,) and a.ctypes.data % ck.ALIGN == 0 and not a.any()
+
+
+#: 5 x 5 rings, dt twice the paper's, no corrector pass: 3 substeps at 12 m/s, 2 at
+#: 20, 1 at 40 (as tests/deltawing/test_pmecme.py); more steps the faster the flow.
+_COARSE5 = dict(n_out_of_plane=5, n_chordwise=5, n_spanwise=5, sim_time=0.3,
+                initial_disturbance=0.5, max_subiterations=0)  # fmt: skip
+
+
+@pytest.mark.parametrize("velocity", [[20.0] * 6, [40.0, 20.0, 12.0, 40.0, 20.0, 12.0, 25.0]])
+def test_blocked_loop_buffers_and_live_lanes(velocity):
+    """The run-time loop above MAX_MODES rotates its history buffers when every live
+    sample of a tile takes the substep (one speed: the same substeps) and shifts them
+    masked when not (three speeds: 3, 2 and 1 substeps), and drops the lanes past the
+    last live one (the slower samples end first): the scalar kernel's results to
+    round-off, and each sample alone gives the bits it has in the batch."""
+    rng = np.random.default_rng(len(velocity))
+    n = len(velocity)
+    model = DeltaWingModel(**_COARSE5)
+    inputs = model.prepare_inputs(
+        {"thickness": rng.normal(0.0016, 1e-5, n), "velocity": np.array(velocity)}
+    )
+    got = model.march(inputs)
+    ref = DeltaWingModel(**_COARSE5, kernel="scalar").march(inputs)
+    mixed = len(set(velocity)) > 1
+    assert (len(set(got.substeps.tolist())) > 1) == mixed
+    assert (len(set(got.n_steps.tolist())) > 1) == mixed
+    np.testing.assert_allclose(got.rms_tip, ref.rms_tip, rtol=1e-10)
+    scale = np.abs(ref.final_state).max()
+    np.testing.assert_allclose(got.final_state, ref.final_state, atol=1e-12 * scale)
+    for i in range(n):
+        alone = model.march({k: v[i : i + 1] for k, v in inputs.items()})
+        assert np.array_equal(alone.final_state[0], got.final_state[i]), i
+        assert np.array_equal(alone.rms_tip[0], got.rms_tip[i]), i
+
+
 def test_loop_cache_stamp_covers_every_compiled_module():
     """The loops' cache stamps carry the digest of every module compiled into them."""
     assert {m.__name__ for m in loop_kernel.CACHE_DEPS} >= {
