@@ -468,7 +468,13 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
     """The loop of :func:`march_chunk` on its work arrays, compiled without reference
     counting (it allocates nothing): an array argument of an inlined function, or a field
     of ``smp``, ``cpl`` or ``win`` taken inside a loop, would otherwise cost an atomic
-    increment and decrement per use, per step, which is more than a small tile's work."""
+    increment and decrement per use, per step, which is more than a small tile's work.
+
+    Each step runs over the lanes up to the last live one (a sample's steps and its
+    failure only end, so a lane past it is done for good; the tile's samples come most
+    steps first). The structural history (``Z0`` .. ``Z3``, ``F0`` .. ``F2``; ``F3`` is
+    not read) moves by renaming the arrays when every live lane takes the substep and
+    by masked copies when not: the same values either way."""
     Dm = cpl.D
     alpha, tri, coef = cpl.alpha, cpl.tri, cpl.coef
     tol, max_sub = cpl.tol, cpl.max_sub
