@@ -86,7 +86,7 @@ def plan(
 #: ``TILE`` doubles, so every row starts on a line and a vector load of four samples never
 #: spans two lines. NumPy's allocations are aligned to 16 bytes only: with a row start 16
 #: or 48 bytes into a line half the 256-bit loads of :func:`fused_gemm` were split loads
-#: (15 % of a derivative, 10 modes, one tile; the same bits).
+#: (11-15 % of a derivative, 10 modes, one tile; the same bits).
 ALIGN = 64
 
 
