@@ -161,6 +161,12 @@ def _rep_product1(MT, H, w0, W, P, reps):
 
 
 @numba.njit(**_J)
+def _rep_product_lanes(MT, H, Hn, d0, W, reps):
+    for _ in range(reps):
+        loop_kernel.product_lanes(MT, H, Hn, d0, W)
+
+
+@numba.njit(**_J)
 def _rep_v1(z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W, reps):
     for _ in range(reps):
         loop_kernel._deriv(z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri, coef, f, force, tmp, W)
@@ -254,7 +260,12 @@ def profile(fid: str, got: dict, mach: dict) -> None:
         P = np.empty((MT.shape[0], T))
         prod1 = _timer(_rep_product, (MT, H, 0, p, W, P), max(1, reps // 10)) / W
         prod2 = prod1
-        if n_blk == 1:  # v2 (generated or blocked): one padded run (loop_kernel.product1)
+        if n_blk == 1 and gen:  # v2: the product across the samples (product_lanes)
+            s0, _, rows = loop_kernel.lane_rows(pn, sa.D.shape[0], m_u)
+            MTl = loop_kernel.pack_lanes(MT, pn)
+            HL, HLn = small(rows * T), np.zeros(rows * T)
+            prod2 = _timer(_rep_product_lanes, (MTl, HL, HLn, s0, W), max(1, reps // 10)) / W
+        elif n_blk == 1:  # above MAX_MODES (version 1's loop): one padded run (product1)
             Jp = -(-MT.shape[1] // loop_kernel.PAD) * loop_kernel.PAD
             MTp = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, Jp - MT.shape[1]))))
             Hp = small(T, pn + Jp)

@@ -25,14 +25,17 @@ sample's ring buffer of ``n_blk`` blocks of ``p_new`` entries, held twice (block
 and ``pos + n_blk``) so that the window of the product is one contiguous run, then the
 step's input ``u``. The delay line of the vortex lattice has ``n_blk = L`` blocks of the
 ``ns`` shed circulations; a dense recursion ``(A, B, C, D)`` has one block, its state
-``x``. The loop itself (:func:`_march`) is compiled without reference counting; its
+``x``. Version 2 keeps a one-block history across the samples instead (state-major,
+:func:`lane_rows`: each entry a row of the tile's lanes, two buffers): its product
+(:func:`product_lanes`) is then a small matrix product over the lanes without horizontal
+sums. The loop itself (:func:`_march`) is compiled without reference counting; its
 wrapper :func:`march_chunk` allocates the work arrays.
 
 Two versions of the structural part (:data:`VERSION`): 1, the loops over modes and
 monomials at run time, one pass over the tile per term (:func:`march_chunk`,
 :func:`_march`); 2, the default, the substep as a few passes whose bodies are generated
 for the mode count (:mod:`uq_deltawing.struct_kernel`), the tile state in one flat array,
-and a one-block history's product as one padded run (:func:`product1`)
+and a one-block history's product across the samples (:func:`product_lanes`)
 (:func:`march_chunk2`, :func:`_march2`); above
 :data:`uq_deltawing.struct_kernel.MAX_MODES` modes version 2 runs the loop of version 1
 with the derivative of :mod:`uq_deltawing.cubic_kernel` (one small dense product per
@@ -258,6 +261,86 @@ def product1_into(MT, H, Hn, pn, n_new, W, P):
                 N1[o] = b0
 
 
+#: Rows and columns of :func:`product_lanes`' blocks (the padding of :func:`pack_lanes`).
+LANE_BLOCK = 4
+
+
+def pack_lanes(MT: np.ndarray, pn: int) -> np.ndarray:
+    """A one-block history's product ``MT`` (rows ``[new state (pn); load (r)]``, columns
+    ``[state (pn); input (m)]``) reordered and padded with zeros for
+    :func:`product_lanes`: rows ``[state (pn4); load (r4)]``, columns ``[input (m4);
+    state (pn4)]``, each part rounded up to a multiple of :data:`LANE_BLOCK`. The
+    history's rows (:func:`lane_rows`) follow the columns: the input first, so that the
+    product's rows land on the next step's state rows."""
+    B = LANE_BLOCK
+    r, m = MT.shape[0] - pn, MT.shape[1] - pn
+    pn4, r4, m4 = (-(-x // B) * B for x in (pn, r, m))
+    out = np.zeros((pn4 + r4, m4 + pn4))
+    for rows, dst in ((slice(0, pn), 0), (slice(pn, pn + r), pn4)):
+        out[dst : dst + rows.stop - rows.start, :m] = MT[rows, pn:]
+        out[dst : dst + rows.stop - rows.start, m4 : m4 + pn] = MT[rows, :pn]
+    return out
+
+
+def lane_rows(pn: int, r: int, m: int) -> tuple[int, int, int]:
+    """The layout of a one-block history buffer of :func:`product_lanes` (rows of
+    ``TILE`` lanes): the first state row ``m4``, the first load row ``m4 + pn4`` and the
+    rows in all (input, state, load, each a multiple of :data:`LANE_BLOCK`)."""
+    B = LANE_BLOCK
+    pn4, r4, m4 = (-(-x // B) * B for x in (pn, r, m))
+    return m4, m4 + pn4, m4 + pn4 + r4
+
+
+@numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
+def product_lanes(MT, H, Hn, d0, W):
+    """The one-block product across the samples: ``Hn[(d0 + o) T + l] = sum_j MT[o, j]
+    H[j T + l]`` for the lanes ``l < W``, ``H`` and ``Hn`` flat (rows of ``T = TILE``
+    lanes), ``MT`` from :func:`pack_lanes` (both dimensions multiples of
+    :data:`LANE_BLOCK`).
+
+    Blocks of four rows by four columns: the block's sixteen entries of ``MT`` are held
+    in registers (loaded once before the loop over lanes), the loop over lanes is the
+    inner loop and is vectorized (four lanes a vector, no horizontal reduction), and
+    each lane's sum runs over j in order, ``((a + m_0 x_0) + m_1 x_1) + ...`` (no
+    reassociation: :data:`LOOP_FASTMATH`), so a lane's bits are those of the same
+    arithmetic in the loop's scalar remainder, whatever the other lanes and ``W``. The
+    rows and columns of ``H``, ``Hn`` are taken as views, so that no index in the loop
+    over lanes needs a wraparound test (which kept the compiler from vectorizing it).
+    """
+    T = TILE
+    Rp, Jp = MT.shape
+    for o in range(0, Rp, 4):
+        d = (d0 + o) * T
+        D0 = Hn[d : d + T]
+        D1 = Hn[d + T : d + 2 * T]
+        D2 = Hn[d + 2 * T : d + 3 * T]
+        D3 = Hn[d + 3 * T : d + 4 * T]
+        for j in range(0, Jp, 4):
+            m00, m01, m02, m03 = MT[o, j], MT[o, j + 1], MT[o, j + 2], MT[o, j + 3]
+            m10, m11, m12, m13 = MT[o + 1, j], MT[o + 1, j + 1], MT[o + 1, j + 2], MT[o + 1, j + 3]
+            m20, m21, m22, m23 = MT[o + 2, j], MT[o + 2, j + 1], MT[o + 2, j + 2], MT[o + 2, j + 3]
+            m30, m31, m32, m33 = MT[o + 3, j], MT[o + 3, j + 1], MT[o + 3, j + 2], MT[o + 3, j + 3]
+            h = j * T
+            H0 = H[h : h + T]
+            H1 = H[h + T : h + 2 * T]
+            H2 = H[h + 2 * T : h + 3 * T]
+            H3 = H[h + 3 * T : h + 4 * T]
+            if j == 0:
+                for l in range(W):
+                    x0, x1, x2, x3 = H0[l], H1[l], H2[l], H3[l]
+                    D0[l] = m00 * x0 + m01 * x1 + m02 * x2 + m03 * x3
+                    D1[l] = m10 * x0 + m11 * x1 + m12 * x2 + m13 * x3
+                    D2[l] = m20 * x0 + m21 * x1 + m22 * x2 + m23 * x3
+                    D3[l] = m30 * x0 + m31 * x1 + m32 * x2 + m33 * x3
+            else:
+                for l in range(W):
+                    x0, x1, x2, x3 = H0[l], H1[l], H2[l], H3[l]
+                    D0[l] = D0[l] + m00 * x0 + m01 * x1 + m02 * x2 + m03 * x3
+                    D1[l] = D1[l] + m10 * x0 + m11 * x1 + m12 * x2 + m13 * x3
+                    D2[l] = D2[l] + m20 * x0 + m21 * x1 + m22 * x2 + m23 * x3
+                    D3[l] = D3[l] + m30 * x0 + m31 * x1 + m32 * x2 + m33 * x3
+
+
 #: Columns of the one-block product are padded to a multiple of this (AVX-512 doubles
 #: times an unroll of 2: the loop over a pair's history then has no scalar remainder).
 PAD = 16
@@ -331,7 +414,7 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False, sta
     the results). ``blocked``: the derivative of :mod:`uq_deltawing.cubic_kernel`
     (version 2 above :data:`~uq_deltawing.struct_kernel.MAX_MODES` modes) instead of
     :func:`_deriv` (version 1), and a one-block history's product as one padded run
-    (:func:`product1`, as :func:`march_chunk2`). ``stats`` (4,) int64, if given,
+    (:func:`product1`). ``stats`` (4,) int64, if given,
     accumulates the lane counts of :data:`STATS`. ``linear``: the wake part of the load
     interpolated linearly over an aerodynamic step's structural substeps
     (``substep_load = "linear"`` of :func:`uq_deltawing.coupled.march`; one substep gives
@@ -344,7 +427,7 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False, sta
     bk = (*_NO_BLOCK, stats, *g0)
     if blocked:
         bk = (*blocked_work(cpl, smp.kl.shape[0]), stats, *g0)
-        if n_blk == 1:  # one contiguous run, padded, as in march_chunk2: see product1
+        if n_blk == 1:  # one contiguous run, padded: see product1
             J = MT.shape[1]
             MT = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, -(-J // PAD) * PAD - J))))
     return _march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, bk)
@@ -746,13 +829,14 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
     Dm = cpl.D
     K = sk.constants(Dm[:, 1 : 1 + n], Dm[:, 1 + n :], cpl.coef)
     p = n_blk * pn
-    if n_blk == 1:  # one contiguous run, padded: see product1
-        J = MT.shape[1]
-        Jp = -(-J // PAD) * PAD
-        MT = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, Jp - J))))
-        H = np.zeros((2 * T, pn + Jp))  # two buffers: see product1_into
+    if n_blk == 1:  # the product across the samples: see product_lanes
+        rows = lane_rows(pn, MT.shape[0] - pn, MT.shape[1] - pn)[2]
+        MT = pack_lanes(MT, pn)
+        H = np.zeros((0, 0))
+        HL = np.zeros(2 * rows * T)  # two buffers, one after the other
     else:
         H = np.zeros((T, 2 * p + MT.shape[1] - p))
+        HL = np.zeros(0)
     P = np.zeros((MT.shape[0], T))
     NS = np.zeros(T, dtype=np.int64)
     diverged = np.zeros(T, dtype=np.bool_)
@@ -760,21 +844,25 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
     r = cpl.D.shape[0]
     G0P, G0E = np.zeros((r if linear else 0, T)), np.zeros((r if linear else 0, T))
     return _march2(
-        MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2, rows1, flags, NS,
-        diverged, dims, stats, G0P, G0E,
+        MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, rows2, rows1, flags,
+        NS, diverged, dims, stats, G0P, G0E,
     )  # fmt: skip
 
 
 @numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
-def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2, rows1, flags,
-            NS, diverged, dims, stats, G0P, G0E):  # fmt: skip
+def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, rows2, rows1,
+            flags, NS, diverged, dims, stats, G0P, G0E):  # fmt: skip
     """:func:`_march` with the substep of :mod:`uq_deltawing.struct_kernel`: ``S``, ``Fl``
     the tile state and flags, ``rows2``, ``rows1``, ``flags`` views of their blocks, ``K``
     the derivative's constants; the same steps, masks and formulas in the same order.
     ``G0P``, ``G0E`` (r, TILE): the load at step k and k + 1 (``linear``), else (0, TILE).
     ``S`` ends with the rows of :func:`~uq_deltawing.kernel_common.end_of_tile_lanes`
-    (the end of step without saturation); a one-block history has two buffers, ``H``'s
-    first and second ``TILE`` rows (:func:`product1_into`)."""
+    (the end of step without saturation). A one-block history (``n_blk = 1``) is ``HL``,
+    two flat buffers of :func:`lane_rows` rows of ``TILE`` lanes (the input, the state,
+    the load), ``MT`` packed by :func:`pack_lanes`: :func:`product_lanes` reads one and
+    writes the next state and the load into the other, and the loop swaps them; ``H``
+    (``TILE``, ``2 n_blk pn + m``) is then empty, else it holds the sample-major ring
+    buffer of :func:`product`."""
     alpha = cpl.alpha
     tol, max_sub = cpl.tol, cpl.max_sub
     nsub, hs, h, hU, g = smp.nsub, smp.hs, smp.h, smp.hU, smp.g
@@ -791,8 +879,14 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
     first, ham, act, done = flags
     T = P.shape[1]
     lin = G0P.shape[0] > 0
-    Hn = H[T:]  # a one-block history's second buffer (product1_into); else no rows
-    H = H[:T]
+    # a one-block history: rows of the lanes (lane_rows), the two buffers A and B of HL
+    B = LANE_BLOCK
+    m_u = Dm.shape[1]
+    m4 = -(-m_u // B) * B
+    y0 = m4 + -(-pn // B) * B  # the first load row
+    nrow = HL.shape[0] // (2 * T)
+    HA = HL[: nrow * T]
+    HB = HL[nrow * T :]
     E = S[S.shape[0] - len(END_ROWS) * T :]  # the window rows (end_of_tile_lanes)
     lanes = not cpl.saturate  # the cycle tracking of saturation runs end_of_tile
     used = 0
@@ -819,8 +913,11 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
             FS[l] = fscale[b]
             for i in range(H.shape[1]):
                 H[l, i] = 0.0
-            for i in range(H.shape[1] if n_blk == 1 else 0):
-                Hn[l, i] = 0.0
+        for i in range(HL.shape[0]):  # both buffers; the input's first entry is alpha
+            HL[i] = 0.0
+        for l in range(T if n_blk == 1 else 0):
+            HA[l] = alpha
+            HB[l] = alpha
         for i in range(n):
             for l in range(W):
                 KL[i, l] = kl[i, lo + l]
@@ -846,21 +943,33 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
                 break
             # -- aerodynamics: the input u_k of step k, then one product gives the new
             # history entry and the wake part of y_{k+1} (times g: G0)
-            for l in range(W):
-                b = lo + l
-                H[l, 2 * p] = alpha
+            if n_blk == 1:  # the input as rows of lanes, then the product across them
                 for i in range(n):
-                    H[l, 2 * p + 1 + i] = h[b] * Z0[i, l]
-                    H[l, 2 * p + 1 + n + i] = hU[b] * Z0[n + i, l]
-            if n_blk == 1:  # the new entry goes into Hn's window too
-                product1_into(MT, H, Hn, pn, pn, W, P)
+                    Hq = HA[(1 + i) * T : (2 + i) * T]
+                    Hv = HA[(1 + n + i) * T : (2 + n + i) * T]
+                    for l in range(W):
+                        Hq[l] = h[lo + l] * Z0[i, l]
+                        Hv[l] = hU[lo + l] * Z0[n + i, l]
+                product_lanes(MT, HA, HB, m4, W)
+                for o in range(r):
+                    Y = HB[(y0 + o) * T : (y0 + o + 1) * T]
+                    for l in range(W):
+                        G0[o, l] = g[lo + l] * Y[l]
+                        if lin:
+                            G0E[o, l] = G0[o, l]
             else:
-                product(MT, H, (pos + 1) * pn, p, W, P)
-            for o in range(r):
                 for l in range(W):
-                    G0[o, l] = g[lo + l] * P[pn + o, l]
-                    if lin:
-                        G0E[o, l] = G0[o, l]
+                    b = lo + l
+                    H[l, 2 * p] = alpha
+                    for i in range(n):
+                        H[l, 2 * p + 1 + i] = h[b] * Z0[i, l]
+                        H[l, 2 * p + 1 + n + i] = hU[b] * Z0[n + i, l]
+                product(MT, H, (pos + 1) * pn, p, W, P)
+                for o in range(r):
+                    for l in range(W):
+                        G0[o, l] = g[lo + l] * P[pn + o, l]
+                        if lin:
+                            G0E[o, l] = G0[o, l]
             # -- structure: nsub substeps with the load of step k + 1
             for sub in range(smax):
                 if lin:  # interpolated to the substep's end; the last one exactly k + 1
@@ -922,12 +1031,12 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
             else:
                 end_of_tile(k, lo, nl, Z0, smp, cpl, win, diverged)
             # -- commit the new history entry (twice: the window stays contiguous; one
-            # block: the product wrote it into the other buffer, which becomes H)
+            # block: the product wrote it into the other buffer, which becomes HA)
             pos = (pos + 1) % n_blk
             a0 = pos * pn
             a1 = (pos + n_blk) * pn
             if n_blk == 1:
-                H, Hn = Hn, H
+                HA, HB = HB, HA
             else:
                 for l in range(W):
                     for j in range(pn):
@@ -947,6 +1056,8 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, P, S, Fl, K, rows2,
                         CP[i, l] = 0.0
                     for i in range(H.shape[1]):
                         H[l, i] = 0.0
+                    for i in range(m4, y0 if n_blk == 1 else 0):  # its state (the input
+                        HA[i * T + l] = 0.0  # is written from Z0 at the next step)
         if lanes:
             window_out(lo, nl, E, win)
         for l in range(nl):
@@ -964,6 +1075,6 @@ CACHE_DEPS = (sys.modules[__name__], sk, ck, kernel_common, hamming)
 
 #: The digest of :data:`CACHE_DEPS` in the cache stamps.
 CACHE_DIGEST = kernel_common.guard_cache(
-    [product, product1, product1_into, _deriv, _work, _march_chunk, _march, _march2],
+    [product, product1, product1_into, product_lanes, _deriv, _work, _march_chunk, _march, _march2],
     CACHE_DEPS,
 )
