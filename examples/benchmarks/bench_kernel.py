@@ -161,9 +161,9 @@ def _rep_product1(MT, H, w0, W, P, reps):
 
 
 @numba.njit(**_J)
-def _rep_product_lanes(MT, H, Hn, d0, W, reps):
+def _rep_product_lanes(MB, nJ, H, Hn, d0, W, reps):
     for _ in range(reps):
-        loop_kernel.product_lanes(MT, H, Hn, d0, W)
+        loop_kernel.product_lanes(MB, nJ, H, Hn, d0, W)
 
 
 @numba.njit(**_J)
@@ -261,10 +261,11 @@ def profile(fid: str, got: dict, mach: dict) -> None:
         prod1 = _timer(_rep_product, (MT, H, 0, p, W, P), max(1, reps // 10)) / W
         prod2 = prod1
         if n_blk == 1 and gen:  # v2: the product across the samples (product_lanes)
-            s0, _, rows = loop_kernel.lane_rows(pn, sa.D.shape[0], m_u)
-            MTl = loop_kernel.pack_lanes(MT, pn)
+            s0, _, rows, nJ = loop_kernel.lane_rows(pn, sa.D.shape[0], m_u)
+            MB = loop_kernel.pack_lanes(MT, pn)
             HL, HLn = small(rows * T), np.zeros(rows * T)
-            prod2 = _timer(_rep_product_lanes, (MTl, HL, HLn, s0, W), max(1, reps // 10)) / W
+            args = (MB, nJ, HL, HLn, s0, W)
+            prod2 = _timer(_rep_product_lanes, args, max(1, reps // 10)) / W
         elif n_blk == 1:  # above MAX_MODES (version 1's loop): one padded run (product1)
             Jp = -(-MT.shape[1] // loop_kernel.PAD) * loop_kernel.PAD
             MTp = np.ascontiguousarray(np.pad(MT, ((0, 0), (0, Jp - MT.shape[1]))))

@@ -267,78 +267,76 @@ LANE_BLOCK = 4
 
 def pack_lanes(MT: np.ndarray, pn: int) -> np.ndarray:
     """A one-block history's product ``MT`` (rows ``[new state (pn); load (r)]``, columns
-    ``[state (pn); input (m)]``) reordered and padded with zeros for
-    :func:`product_lanes`: rows ``[state (pn4); load (r4)]``, columns ``[input (m4);
-    state (pn4)]``, each part rounded up to a multiple of :data:`LANE_BLOCK`. The
-    history's rows (:func:`lane_rows`) follow the columns: the input first, so that the
-    product's rows land on the next step's state rows."""
+    ``[state (pn); input (m)]``) for :func:`product_lanes`: reordered to rows ``[state
+    (pn4); load (r4)]`` and columns ``[input (m4); state (pn4)]``, each part padded with
+    zeros to a multiple of :data:`LANE_BLOCK` (four), then cut into blocks of four rows by
+    four columns, block ``(ob, jb)`` in row ``ob nJ + jb`` (``nJ`` column blocks), its
+    entries row by row. The history's rows (:func:`lane_rows`) follow the columns: the
+    input first, so that the product's rows land on the next step's state rows."""
     B = LANE_BLOCK
     r, m = MT.shape[0] - pn, MT.shape[1] - pn
     pn4, r4, m4 = (-(-x // B) * B for x in (pn, r, m))
-    out = np.zeros((pn4 + r4, m4 + pn4))
+    full = np.zeros((pn4 + r4, m4 + pn4))
     for rows, dst in ((slice(0, pn), 0), (slice(pn, pn + r), pn4)):
-        out[dst : dst + rows.stop - rows.start, :m] = MT[rows, pn:]
-        out[dst : dst + rows.stop - rows.start, m4 : m4 + pn] = MT[rows, :pn]
-    return out
+        full[dst : dst + rows.stop - rows.start, :m] = MT[rows, pn:]
+        full[dst : dst + rows.stop - rows.start, m4 : m4 + pn] = MT[rows, :pn]
+    nR, nJ = full.shape[0] // B, full.shape[1] // B
+    return np.ascontiguousarray(full.reshape(nR, B, nJ, B).transpose(0, 2, 1, 3).reshape(-1, B * B))
 
 
-def lane_rows(pn: int, r: int, m: int) -> tuple[int, int, int]:
+def lane_rows(pn: int, r: int, m: int) -> tuple[int, int, int, int]:
     """The layout of a one-block history buffer of :func:`product_lanes` (rows of
-    ``TILE`` lanes): the first state row ``m4``, the first load row ``m4 + pn4`` and the
-    rows in all (input, state, load, each a multiple of :data:`LANE_BLOCK`)."""
+    ``TILE`` lanes): the first state row ``m4``, the first load row ``m4 + pn4``, the
+    rows in all (input, state, load, each a multiple of :data:`LANE_BLOCK`) and ``nJ``,
+    the column blocks of :func:`pack_lanes` (the input and state rows over four)."""
     B = LANE_BLOCK
     pn4, r4, m4 = (-(-x // B) * B for x in (pn, r, m))
-    return m4, m4 + pn4, m4 + pn4 + r4
+    return m4, m4 + pn4, m4 + pn4 + r4, (m4 + pn4) // B
 
 
 @numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
-def product_lanes(MT, H, Hn, d0, W):
+def product_lanes(MB, nJ, H, Hn, d0, W):
     """The one-block product across the samples: ``Hn[(d0 + o) T + l] = sum_j MT[o, j]
     H[j T + l]`` for the lanes ``l < W``, ``H`` and ``Hn`` flat (rows of ``T = TILE``
-    lanes), ``MT`` from :func:`pack_lanes` (both dimensions multiples of
-    :data:`LANE_BLOCK`).
+    lanes), ``MT`` in the blocks ``MB`` of :func:`pack_lanes` (``nJ`` column blocks).
 
-    Blocks of four rows by four columns: the block's sixteen entries of ``MT`` are held
-    in registers (loaded once before the loop over lanes), the loop over lanes is the
-    inner loop and is vectorized (four lanes a vector, no horizontal reduction), and
-    each lane's sum runs over j in order, ``((a + m_0 x_0) + m_1 x_1) + ...`` (no
-    reassociation: :data:`LOOP_FASTMATH`), so a lane's bits are those of the same
-    arithmetic in the loop's scalar remainder, whatever the other lanes and ``W``. The
-    rows and columns of ``H``, ``Hn`` are taken as views, so that no index in the loop
-    over lanes needs a wraparound test (which kept the compiler from vectorizing it).
+    Per block of four rows by four columns its sixteen entries are held in registers
+    (read once, before the loop over lanes), the loop over lanes is the inner loop and is
+    vectorized (four lanes a vector, no horizontal reduction), and each lane's sum runs
+    over j in order, ``((a + m_0 x_0) + m_1 x_1) + ...`` (no reassociation:
+    :data:`LOOP_FASTMATH`), so a lane's bits are those of the same arithmetic in the
+    loop's scalar remainder, whatever the other lanes and ``W``. Each loop takes its
+    rows as one view of four rows and indexes it at constant offsets plus the lane: no
+    index then needs a wraparound test (which kept the compiler from vectorizing it) and
+    the loop's set-up is short (the product runs 56 of these loops per step at the
+    paper's 24 states).
     """
     T = TILE
-    Rp, Jp = MT.shape
-    for o in range(0, Rp, 4):
-        d = (d0 + o) * T
-        D0 = Hn[d : d + T]
-        D1 = Hn[d + T : d + 2 * T]
-        D2 = Hn[d + 2 * T : d + 3 * T]
-        D3 = Hn[d + 3 * T : d + 4 * T]
-        for j in range(0, Jp, 4):
-            m00, m01, m02, m03 = MT[o, j], MT[o, j + 1], MT[o, j + 2], MT[o, j + 3]
-            m10, m11, m12, m13 = MT[o + 1, j], MT[o + 1, j + 1], MT[o + 1, j + 2], MT[o + 1, j + 3]
-            m20, m21, m22, m23 = MT[o + 2, j], MT[o + 2, j + 1], MT[o + 2, j + 2], MT[o + 2, j + 3]
-            m30, m31, m32, m33 = MT[o + 3, j], MT[o + 3, j + 1], MT[o + 3, j + 2], MT[o + 3, j + 3]
-            h = j * T
-            H0 = H[h : h + T]
-            H1 = H[h + T : h + 2 * T]
-            H2 = H[h + 2 * T : h + 3 * T]
-            H3 = H[h + 3 * T : h + 4 * T]
-            if j == 0:
+    for ob in range(MB.shape[0] // nJ):
+        d = (d0 + 4 * ob) * T
+        D = Hn[d : d + 4 * T]
+        for jb in range(nJ):
+            M = MB[ob * nJ + jb]
+            m00, m01, m02, m03 = M[0], M[1], M[2], M[3]
+            m10, m11, m12, m13 = M[4], M[5], M[6], M[7]
+            m20, m21, m22, m23 = M[8], M[9], M[10], M[11]
+            m30, m31, m32, m33 = M[12], M[13], M[14], M[15]
+            h = 4 * jb * T
+            X = H[h : h + 4 * T]
+            if jb == 0:
                 for l in range(W):
-                    x0, x1, x2, x3 = H0[l], H1[l], H2[l], H3[l]
-                    D0[l] = m00 * x0 + m01 * x1 + m02 * x2 + m03 * x3
-                    D1[l] = m10 * x0 + m11 * x1 + m12 * x2 + m13 * x3
-                    D2[l] = m20 * x0 + m21 * x1 + m22 * x2 + m23 * x3
-                    D3[l] = m30 * x0 + m31 * x1 + m32 * x2 + m33 * x3
+                    x0, x1, x2, x3 = X[l], X[T + l], X[2 * T + l], X[3 * T + l]
+                    D[l] = m00 * x0 + m01 * x1 + m02 * x2 + m03 * x3
+                    D[T + l] = m10 * x0 + m11 * x1 + m12 * x2 + m13 * x3
+                    D[2 * T + l] = m20 * x0 + m21 * x1 + m22 * x2 + m23 * x3
+                    D[3 * T + l] = m30 * x0 + m31 * x1 + m32 * x2 + m33 * x3
             else:
                 for l in range(W):
-                    x0, x1, x2, x3 = H0[l], H1[l], H2[l], H3[l]
-                    D0[l] = D0[l] + m00 * x0 + m01 * x1 + m02 * x2 + m03 * x3
-                    D1[l] = D1[l] + m10 * x0 + m11 * x1 + m12 * x2 + m13 * x3
-                    D2[l] = D2[l] + m20 * x0 + m21 * x1 + m22 * x2 + m23 * x3
-                    D3[l] = D3[l] + m30 * x0 + m31 * x1 + m32 * x2 + m33 * x3
+                    x0, x1, x2, x3 = X[l], X[T + l], X[2 * T + l], X[3 * T + l]
+                    D[l] = D[l] + m00 * x0 + m01 * x1 + m02 * x2 + m03 * x3
+                    D[T + l] = D[T + l] + m10 * x0 + m11 * x1 + m12 * x2 + m13 * x3
+                    D[2 * T + l] = D[2 * T + l] + m20 * x0 + m21 * x1 + m22 * x2 + m23 * x3
+                    D[3 * T + l] = D[3 * T + l] + m30 * x0 + m31 * x1 + m32 * x2 + m33 * x3
 
 
 #: Columns of the one-block product are padded to a multiple of this (AVX-512 doubles
@@ -830,7 +828,7 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
     K = sk.constants(Dm[:, 1 : 1 + n], Dm[:, 1 + n :], cpl.coef)
     p = n_blk * pn
     if n_blk == 1:  # the product across the samples: see product_lanes
-        rows = lane_rows(pn, MT.shape[0] - pn, MT.shape[1] - pn)[2]
+        rows = lane_rows(pn, MT.shape[0] - pn, MT.shape[1] - pn)[2]  # MT: the blocks
         MT = pack_lanes(MT, pn)
         H = np.zeros((0, 0))
         HL = np.zeros(2 * rows * T)  # two buffers, one after the other
@@ -884,6 +882,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
     m_u = Dm.shape[1]
     m4 = -(-m_u // B) * B
     y0 = m4 + -(-pn // B) * B  # the first load row
+    nJ = y0 // B  # the column blocks of MT (pack_lanes)
     nrow = HL.shape[0] // (2 * T)
     HA = HL[: nrow * T]
     HB = HL[nrow * T :]
@@ -950,7 +949,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                     for l in range(W):
                         Hq[l] = h[lo + l] * Z0[i, l]
                         Hv[l] = hU[lo + l] * Z0[n + i, l]
-                product_lanes(MT, HA, HB, m4, W)
+                product_lanes(MT, nJ, HA, HB, m4, W)
                 for o in range(r):
                     Y = HB[(y0 + o) * T : (y0 + o + 1) * T]
                     for l in range(W):

@@ -20,15 +20,15 @@ def _problem(pn: int, r: int, m: int, seed: int):  # noqa: ANN202
     rng = np.random.default_rng(seed)
     MT = rng.standard_normal((pn + r, pn + m))
     x, u = rng.standard_normal((pn, T)), rng.standard_normal((m, T))
-    s0, y0, rows = lk.lane_rows(pn, r, m)
+    s0, y0, rows, nJ = lk.lane_rows(pn, r, m)
     H = np.zeros((rows, T))
     H[:m], H[s0 : s0 + pn] = u, x
-    return MT, x, u, lk.pack_lanes(MT, pn), H, (s0, y0, rows)
+    return MT, x, u, (lk.pack_lanes(MT, pn), nJ), H, (s0, y0, rows)
 
 
 def _lanes(MTs, H, s0, W):  # noqa: ANN001, ANN202
     Hn = np.full_like(H, np.nan)
-    lk.product_lanes(MTs, H.ravel(), Hn.reshape(-1), s0, W)
+    lk.product_lanes(*MTs, H.ravel(), Hn.reshape(-1), s0, W)
     return Hn
 
 
