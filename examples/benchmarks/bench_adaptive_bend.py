@@ -12,12 +12,17 @@ coverage and mean width of the 95% interval of ``statistic_intervals``.
 
 Run:  python examples/benchmarks/bench_adaptive_bend.py [--cases 4] [--designs 20]
       [--mc 20000] [--seed 11] [--methods LABEL-SUBSTRING ...] [--only LHS|adaptive]
-      [--per-case]
+      [--per-case] [--per-design] [--cache DIR]
+
+``--cache DIR`` keeps each final adaptive design (X, y) in ``DIR`` and reuses it on the
+next run: valid only while ``suggest`` is unchanged (use it to take designs apart).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
+import os
 import time
 import warnings
 
@@ -104,6 +109,7 @@ BUDGET = {1: 8, 2: 15}
 INITIAL = {1: 4, 2: 12}  # the exceedance acquisition: adaptive_initial_size (4, 6)
 OVERRIDE: dict[int, int] = {}  # --initial D=N
 PER_DESIGN = False  # --per-design
+CACHE: str | None = None  # --cache DIR
 
 
 def lhs(d: int, n: int, seed: int, sigma: float) -> np.ndarray:
@@ -111,8 +117,11 @@ def lhs(d: int, n: int, seed: int, sigma: float) -> np.ndarray:
     return 1.0 + sigma * stats.norm.ppf(qmc.LatinHypercube(d=d, seed=seed).random(n))
 
 
-def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
-    """The estimates and 95% intervals of P(y > L) from one design."""
+def run_design(model, case, surrogate, params, seed, X_mc, adaptive, exact=None):
+    """The estimates and 95% intervals of P(y > L) from one design (with ``--per-design``
+    and the ``exact`` P, also the signed errors of the fitted regional models with the
+    true boundary, "fit only", and of the fitted boundary with the true branch,
+    "boundary only", the misclassified probability and the region-2 model)."""
     d, levels = case["d"], case["levels"]
 
     def full(X):
@@ -122,17 +131,44 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive):
     n0 = INITIAL[d]
     if params.get("acquisition") == "exceedance" and d not in OVERRIDE:
         n0 = adaptive_initial_size(d, BUDGET[d])  # it fits provisionally from d + 2 runs
-    X = lhs(d, n0 if adaptive else BUDGET[d], seed, case["sigma"])
-    y = full(X)
-    while len(y) < BUDGET[d]:
-        idx = s.suggest(X, y, X_mc, 1, levels=levels)
-        X = np.vstack([X, X_mc[idx]])
-        y = np.concatenate([y, full(X_mc[idx])])
+    path = None
+    if CACHE is not None and adaptive:
+        key = repr((sorted(case["params"].items()), case["sigma"], levels, surrogate))
+        key += repr((sorted(params.items()), seed, len(X_mc), n0, BUDGET[d]))
+        path = os.path.join(CACHE, hashlib.sha1(key.encode()).hexdigest()[:16] + ".npz")
+    if path is not None and os.path.exists(path):
+        saved = np.load(path)
+        X, y = saved["X"], saved["y"]
+    else:
+        X = lhs(d, n0 if adaptive else BUDGET[d], seed, case["sigma"])
+        y = full(X)
+        while len(y) < BUDGET[d]:
+            idx = s.suggest(X, y, X_mc, 1, levels=levels)
+            X = np.vstack([X, X_mc[idx]])
+            y = np.concatenate([y, full(X_mc[idx])])
+        if path is not None:
+            np.savez(path, X=X, y=y)
     s.fit(X, y)
     report = s.statistic_intervals(X, y, X_mc, levels)
     if PER_DESIGN:
         n2 = int((y > s.threshold_).sum()) if hasattr(s, "threshold_") else -1
         print(f"    seed {seed}: region 2: {n2} of {len(y)}", end="", flush=True)
+        if exact is not None and hasattr(s, "models_"):
+            true2 = model.margin(X_mc) > 0
+            fit2 = s.region_of(X_mc) == 2
+            f1, f2 = s.models_[0].predict(X_mc), s.models_[1].predict(X_mc)
+            branch = model.response(np.maximum(model.margin(X_mc), 0.0))
+            fit_only = [np.mean(np.where(true2, f2, f1) > L) - p for L, p in zip(levels, exact)]
+            bnd_only = [np.mean(np.where(fit2, branch, 0.0) > L) - p for L, p in zip(levels, exact)]
+            print(
+                " (fit only "
+                + ", ".join(f"{e:+.4f}" for e in fit_only)
+                + "; boundary only "
+                + ", ".join(f"{e:+.4f}" for e in bnd_only)
+                + f"; misclassified {np.mean(fit2 != true2):.4f}; boundary "
+                + f"{s.boundary_info()['kind']}, region 2 {type(s.models_[1]).__name__})",
+                end="",
+            )
     return [(e["estimate"], e["interval"]) for e in report["exceedance"]]
 
 
@@ -151,9 +187,13 @@ def main() -> None:
         "--per-design", action="store_true", help="each design's region-2 runs and intervals"
     )
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
+    ap.add_argument("--cache", default=None, help="directory of saved adaptive designs")
     args = ap.parse_args()
-    global PER_DESIGN
+    global PER_DESIGN, CACHE
     PER_DESIGN = args.per_design
+    if args.cache:
+        os.makedirs(args.cache, exist_ok=True)
+        CACHE = args.cache
     OVERRIDE.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     INITIAL.update(OVERRIDE)
     warnings.simplefilter("ignore")
@@ -201,7 +241,9 @@ def main() -> None:
                     X_mc = 1.0 + case["sigma"] * rng_mc.standard_normal((args.mc, d))
                     e_case, c_case, w_case = [], [], []
                     for seed in range(args.designs):
-                        results = run_design(model, case, surrogate, params, seed, X_mc, adaptive)
+                        results = run_design(
+                            model, case, surrogate, params, seed, X_mc, adaptive, exact_all[j]
+                        )
                         for p_exact, (p, (lo, hi)) in zip(exact_all[j], results):
                             e_case.append(abs(p - p_exact))
                             c_case.append(lo <= p_exact <= hi)
