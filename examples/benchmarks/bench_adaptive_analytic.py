@@ -271,6 +271,29 @@ CASES = {
                 },
             ),
             (
+                "change-surface (extrapolate, branch, region 2 auto, branch level)",
+                "change-surface",
+                {
+                    "boundary_estimate": "extrapolate",
+                    "branch_boundary": True,
+                    "region2_model": "auto",
+                    "branch_level": True,
+                },
+            ),
+            (
+                "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed, "
+                "branch level)",
+                "change-surface",
+                {
+                    "boundary_estimate": "extrapolate",
+                    "branch_boundary": True,
+                    "region2_model": "auto",
+                    "fill_below": 1.0,
+                    "fill_pool": "undisputed",
+                    "branch_level": True,
+                },
+            ),
+            (
                 "change-surface (extrapolate, branch, region 2 auto, exceedance)",
                 "change-surface",
                 {

@@ -23,7 +23,8 @@ direction ``v`` (:class:`~uq_testmodels.directional.DirectionalOnset`),
 ``k sigma^2 / (|w| sigma) ~ U(-0.5, 0.5)`` as in 2-D; budget 40, the two 4-D rows of
 ``bench_adaptive_analytic.py`` (extrapolate, ``branch_boundary``, "auto", boundary
 acquisition from 30 initial runs, with and without ``fill_below = 1``, ``fill_pool =
-"undisputed"``); the Monte Carlo candidates of 4-D case ``i`` from seed 12745 + i.
+"undisputed"``), and the same two with ``branch_level`` ("branch level"); the Monte Carlo
+candidates of 4-D case ``i`` from seed 12745 + i.
 
 The exact ``P(y > L)`` comes from the model's quadrature (``OnsetModel.exceedance``; in
 4-D reduced to it, ``DirectionalOnset.reduced``). ``--per-design`` prints each design's
@@ -134,6 +135,9 @@ METHODS = {
 ROWS_4D = (
     "change-surface (extrapolate, branch, region 2 auto)",
     "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed)",
+    # the same two with the boundary as the region-2 fit's level set (branch_level)
+    "change-surface (extrapolate, branch, region 2 auto, branch level)",
+    "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed, branch level)",
 )
 METHODS[4] = [row for row in ANALYTIC["boundary-4d"][2] if row[0] in ROWS_4D]
 assert len(METHODS[4]) == len(ROWS_4D), "bench_adaptive_analytic's 4-D rows were renamed"
