@@ -170,27 +170,6 @@ def substep_lanes(k, sub, NS, W, act, ham, first):  # noqa: ANN001
 
 
 @numba.njit(inline="always", error_model="numpy")
-def substep_lanes_done(k, sub, NS, W, act, ham, first, done):  # noqa: ANN001
-    """:func:`substep_lanes` that also sets ``done`` (the lanes the corrector skips: not
-    Hamming lanes, so the Hamming count is the corrector's open count) in the same pass,
-    and counts with selects instead of branches. The same flags and counts."""
-    n_rk = 0
-    n_ham = 0
-    for b in range(W):
-        ns = NS[b]
-        js = k * ns + sub
-        a = sub < ns
-        hm = a & (js >= 3)
-        act[b] = a
-        ham[b] = hm
-        first[b] = js == 3
-        done[b] = not hm
-        n_rk += 1 if a & (js < 3) else 0
-        n_ham += 1 if hm else 0
-    return n_rk, n_ham
-
-
-@numba.njit(inline="always", error_model="numpy")
 def substep_load(sub, NS, W, GP, GE, G0):  # noqa: ANN001
     """The wake load of substep ``sub`` (``substep_load = "linear"``) into the lanes
     ``l < W`` of ``G0``: interpolated to the substep's end from the load at step k

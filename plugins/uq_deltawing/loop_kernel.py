@@ -62,7 +62,6 @@ from uq_deltawing.kernel_common import (
     end_of_tile,
     end_of_tile_lanes,
     substep_lanes,
-    substep_lanes_done,
     substep_load,
     window_in,
     window_out,
@@ -952,16 +951,11 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
         pos = n_blk - 1  # the window is blocks pos + 1 .. pos + n_blk
         for k in range(smp.n_steps[lo]):
             smax = 0
-            for l in range(nl):  # as selects: no branch per lane
+            for l in range(W):
                 b = lo + l
-                ns = nsub[b] if (smp.n_steps[b] > k) & (not failed[b]) else 0
-                NS[l] = ns
-                smax = max(smax, ns)
-            for l in range(nl, W):  # padding past nl takes part masked out, never active
-                NS[l] = 0
-            # one substep (every live lane; smax only falls): the load of step k + 1 is
-            # G0 itself, and G0E, G0P are never read again, so they are not copied
-            lin2 = lin and smax > 1
+                # samples past nl (padding) take part masked out, never active
+                NS[l] = 0 if (l >= nl or failed[b] or smp.n_steps[b] <= k) else nsub[b]
+                smax = max(smax, NS[l])
             if smax == 0:  # every sample of the tile has failed or settled
                 break
             # -- aerodynamics: the input u_k of step k, then one product gives the new
@@ -978,7 +972,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                     Y = HB[(y0 + o) * T : (y0 + o + 1) * T]
                     for l in range(W):
                         G0[o, l] = g[lo + l] * Y[l]
-                        if lin2:
+                        if lin:
                             G0E[o, l] = G0[o, l]
             else:
                 for l in range(W):
@@ -991,13 +985,13 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                 for o in range(r):
                     for l in range(W):
                         G0[o, l] = g[lo + l] * P[pn + o, l]
-                        if lin2:
+                        if lin:
                             G0E[o, l] = G0[o, l]
             # -- structure: nsub substeps with the load of step k + 1
             for sub in range(smax):
-                if lin2:  # interpolated to the substep's end; the last one exactly k + 1
+                if lin:  # interpolated to the substep's end; the last one exactly k + 1
                     substep_load(sub, NS, W, G0P, G0E, G0)
-                n_rk, n_ham = substep_lanes_done(k, sub, NS, W, act, ham, first, done)
+                n_rk, n_ham = substep_lanes(k, sub, NS, W, act, ham, first)
                 if n_rk + n_ham == 0:
                     continue
                 if n_rk > 0:  # RK4 starter (each sample's first three structural steps)
@@ -1026,8 +1020,12 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                             PP[i, b] = v if rk else PP[i, b]
                             CP[i, b] = v if rk else CP[i, b]
                 if n_ham > 0:  # Hamming: predictor, modifier, iterated corrector
-                    sk.predict(S, Fl, K, W, dims)  # reads first, not done
-                    n_open = n_ham  # the lanes not done (substep_lanes_done)
+                    sk.predict(S, Fl, K, W, dims)
+                    n_open = 0
+                    for b in range(W):
+                        done[b] = not ham[b]
+                        if ham[b]:
+                            n_open += 1
                     stats[2] += n_open
                     it = 0
                     while it < max_sub and n_open > 0:
@@ -1039,7 +1037,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                         used = it
                 # the final value, the new derivative, the shift of the active samples
                 sk.finish(S, Fl, K, W, dims)
-            if lin2:
+            if lin:
                 for o in range(r):
                     for l in range(W):
                         G0P[o, l] = G0E[o, l]
