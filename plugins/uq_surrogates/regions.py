@@ -175,13 +175,7 @@ BOUNDARY_ESTIMATES = ("anchored", "midpoint", "extrapolate")
 
 def check_boundary_estimate(value: object) -> str:
     """Validate the ``boundary_estimate`` parameter (one of :data:`BOUNDARY_ESTIMATES`)."""
-    if value not in BOUNDARY_ESTIMATES:
-        raise UQInputError(
-            "surrogate.boundary_estimate",
-            f"unknown boundary estimate {value!r}",
-            f"use one of {', '.join(BOUNDARY_ESTIMATES)}",
-        )
-    return str(value)
+    return str(as_choice(value, "surrogate.boundary_estimate", BOUNDARY_ESTIMATES))
 
 
 REGION2_MODELS = ("quadratic", "square", "auto", "gp")
@@ -190,13 +184,7 @@ ACQUISITIONS = ("boundary", "exceedance")
 
 def check_acquisition(value: object) -> str:
     """Validate the ``acquisition`` parameter (one of :data:`ACQUISITIONS`)."""
-    if value not in ACQUISITIONS:
-        raise UQInputError(
-            "surrogate.acquisition",
-            f"unknown acquisition {value!r}",
-            f"use one of {', '.join(ACQUISITIONS)}",
-        )
-    return str(value)
+    return str(as_choice(value, "surrogate.acquisition", ACQUISITIONS))
 
 
 def check_fill_pool(value: object) -> str:
@@ -228,13 +216,7 @@ def check_region2_loo(value: object) -> str:
 
 def check_region2_model(value: object) -> str:
     """Validate the ``region2_model`` parameter (one of :data:`REGION2_MODELS`)."""
-    if value not in REGION2_MODELS:
-        raise UQInputError(
-            "surrogate.region2_model",
-            f"unknown region-2 model {value!r}",
-            f"use one of {', '.join(REGION2_MODELS)}",
-        )
-    return str(value)
+    return str(as_choice(value, "surrogate.region2_model", REGION2_MODELS))
 
 
 GP2_KERNEL = "matern52+linear"  # region 2's Gaussian process: a trend, so it extrapolates

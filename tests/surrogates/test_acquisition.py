@@ -101,6 +101,9 @@ def test_bad_acquisition_and_region2_model(surrogate, field, value):
     X = np.linspace(0.8, 1.3, 10)[:, None]
     with pytest.raises(UQInputError, match=rf"^surrogate\.{field}: .*use one of"):
         uqcore.load_surrogate(surrogate, **{field: value}).fit(X, run_model(model, X))
+    typo = {"acquisition": "exceedence", "region2_model": "quadratc"}[field]
+    with pytest.raises(UQInputError, match=rf"^surrogate\.{field}: .*did you mean"):
+        uqcore.load_surrogate(surrogate, **{field: typo}).fit(X, run_model(model, X))
 
 
 def _jump_design(**params) -> tuple[np.ndarray, np.ndarray, object]:

@@ -72,6 +72,8 @@ def test_two_dimensional_midpoint_beats_anchored_on_the_curved_boundary():
 def test_unknown_boundary_estimate(surrogate):
     with pytest.raises(UQInputError, match=r"^surrogate\.boundary_estimate: .*use one of"):
         _fit("subcritical-onset", surrogate, boundary_estimate="middle")
+    with pytest.raises(UQInputError, match=r"did you mean 'midpoint'\?"):  # a typo
+        _fit("subcritical-onset", surrogate, boundary_estimate="midpont")
 
 
 @pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
