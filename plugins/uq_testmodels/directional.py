@@ -72,16 +72,9 @@ class DirectionalOnset(OnsetModel):
         self, random: Sequence[RandomParameter]
     ) -> tuple[OnsetModel, list[RandomParameter]]:
         """The two-input ``OnsetModel`` and its inputs with the same law of ``m`` and ``y``."""
-        params = {p.name: p for p in random}
-        names = self.input_names()
-        if set(params) != set(names) or any(p.distribution != "normal" for p in random):
-            raise UQInputError(
-                "random",
-                f"the exact statistics need every input ({', '.join(names)}) normal",
-                "make each input a normal random parameter",
-            )
-        mu = np.array([params[n].params["mean"] for n in names], dtype=float) - 1.0
-        var = np.array([params[n].params["std"] for n in names], dtype=float) ** 2
+        means, sds = self._normal_moments(random)
+        mu = np.array(means, dtype=float) - 1.0
+        var = np.array(sds, dtype=float) ** 2
         w, v = np.asarray(self.weights), np.asarray(self.direction)
         mu_t, var_t = float(v @ mu), float(np.sum(v * v * var))
         if var_t == 0.0:

@@ -213,8 +213,9 @@ class OnsetModel(Model):
         return {"y": self.response(self.margin(X))}
 
     # -- exact statistics ----------------------------------------------------------------
-    def _structure(self, random: Sequence[RandomParameter]) -> tuple[float, float, float, float]:
-        """``(mu_1, s_1, mu_R, s_R)``: x1 ~ N(mu_1, s_1) and the normal rest R of ``m``."""
+    def _normal_moments(self, random: Sequence[RandomParameter]) -> tuple[list, list]:
+        """The means and standard deviations of the inputs, in input order; an error
+        naming ``random`` unless every input is normal (the exact statistics need it)."""
         params = {p.name: p for p in random}
         names = self.input_names()
         if set(params) != set(names) or any(p.distribution != "normal" for p in random):
@@ -223,8 +224,11 @@ class OnsetModel(Model):
                 f"the exact statistics need every input ({', '.join(names)}) normal",
                 "make each input a normal random parameter",
             )
-        mu = [params[n].params["mean"] for n in names]
-        sd = [params[n].params["std"] for n in names]
+        return [params[n].params["mean"] for n in names], [params[n].params["std"] for n in names]
+
+    def _structure(self, random: Sequence[RandomParameter]) -> tuple[float, float, float, float]:
+        """``(mu_1, s_1, mu_R, s_R)``: x1 ~ N(mu_1, s_1) and the normal rest R of ``m``."""
+        mu, sd = self._normal_moments(random)
         w = np.asarray(self.weights)
         mu_r = float(np.dot(w[1:], np.asarray(mu[1:]) - 1.0)) - self.offset
         s_r = float(np.sqrt(np.sum((w[1:] * np.asarray(sd[1:])) ** 2)))
