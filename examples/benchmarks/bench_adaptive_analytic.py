@@ -85,6 +85,12 @@ ONSET_ROWS = [
 ]
 
 
+#: The 4-D rows' branch boundary (``branch_boundary`` with the extrapolate estimate), and
+#: the fill of a short region first, where no committee member disputes it.
+_BRANCH_4D = {"boundary_estimate": "extrapolate", "branch_boundary": True, "region2_model": "auto"}
+_FILL_FIRST = {"fill_below": 1.0}
+_UNDISPUTED = {"fill_pool": "undisputed"}
+
 CASES = {
     # model: (budget, levels, [(label, surrogate, params), ...])
     "subcritical-onset": (
@@ -243,55 +249,28 @@ CASES = {
             (
                 "change-surface (extrapolate, branch, region 2 auto)",
                 "change-surface",
-                {
-                    "boundary_estimate": "extrapolate",
-                    "branch_boundary": True,
-                    "region2_model": "auto",
-                },
+                dict(_BRANCH_4D),
             ),
             (
                 "change-surface (extrapolate, branch, region 2 auto, fill first)",
                 "change-surface",
-                {
-                    "boundary_estimate": "extrapolate",
-                    "branch_boundary": True,
-                    "region2_model": "auto",
-                    "fill_below": 1.0,
-                },
+                _BRANCH_4D | _FILL_FIRST,
             ),
             (
                 "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed)",
                 "change-surface",
-                {
-                    "boundary_estimate": "extrapolate",
-                    "branch_boundary": True,
-                    "region2_model": "auto",
-                    "fill_below": 1.0,
-                    "fill_pool": "undisputed",
-                },
+                _BRANCH_4D | _FILL_FIRST | _UNDISPUTED,
             ),
             (
                 "change-surface (extrapolate, branch, region 2 auto, branch level)",
                 "change-surface",
-                {
-                    "boundary_estimate": "extrapolate",
-                    "branch_boundary": True,
-                    "region2_model": "auto",
-                    "branch_level": True,
-                },
+                _BRANCH_4D | {"branch_level": True},
             ),
             (
                 "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed, "
                 "branch level)",
                 "change-surface",
-                {
-                    "boundary_estimate": "extrapolate",
-                    "branch_boundary": True,
-                    "region2_model": "auto",
-                    "fill_below": 1.0,
-                    "fill_pool": "undisputed",
-                    "branch_level": True,
-                },
+                _BRANCH_4D | _FILL_FIRST | _UNDISPUTED | {"branch_level": True},
             ),
             (
                 "change-surface (extrapolate, branch, region 2 auto, exceedance)",
