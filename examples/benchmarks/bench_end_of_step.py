@@ -70,16 +70,23 @@ def child(study: bool) -> None:
     print(json.dumps(out), flush=True)
 
 
-def export(rev: str, dest: Path) -> Path:
-    """The ``plugins`` folder of commit ``rev`` under the new folder ``dest``."""
-    dest.mkdir()
-    data = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "plugins"],
+def export_tree(rev: str, dest: Path, *paths: str) -> Path:
+    """The tree of commit ``rev`` (only ``paths``, if given) under the folder ``dest``."""
+    dest.mkdir(exist_ok=True)
+    data = subprocess.run(["git", "-C", str(ROOT), "archive", rev, *paths],
                           capture_output=True, check=True).stdout  # fmt: skip
-    tar = dest / "plugins.tar"
+    tar = dest / "tree.tar"
     tar.write_bytes(data)
     with tarfile.open(tar) as t:
         t.extractall(dest, filter="data")
-    return dest / "plugins"
+    tar.unlink()
+    return dest
+
+
+def export(rev: str, dest: Path) -> Path:
+    """The ``plugins`` folder of commit ``rev`` under the new folder ``dest``."""
+    dest.mkdir()
+    return export_tree(rev, dest, "plugins") / "plugins"
 
 
 def run_child(plugins: Path, study: bool) -> dict[str, float]:

@@ -25,6 +25,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from bench_end_of_step import export_tree
+
 #: The child: builds the model, then times one march per line read ("27" or "all").
 WORKER = r"""
 import json, sys
@@ -63,8 +65,7 @@ def main() -> None:
     rev = subprocess.run(["git", "rev-parse", "--short", args.before], capture_output=True,
                          text=True, check=True).stdout.strip()  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp:
-        archive = subprocess.run(["git", "archive", rev], capture_output=True, check=True)
-        subprocess.run(["tar", "-x", "-C", tmp], input=archive.stdout, check=True)
+        export_tree(rev, Path(tmp))
         sides = {f"before ({rev})": _worker(Path(tmp)), "after (working tree)": _worker(here)}
         for name, p in sides.items():
             assert p.stdout is not None and p.stdout.readline().strip() == "ready", name
