@@ -170,6 +170,14 @@ class ChangeSurface(TwoRegionSurrogate):
         probability rises linearly across it) and the interval's committee is the
         region-2 fit's leave-one-out refits, each at the middle of its own gap.
         Elsewhere the boundary of ``boundary``, as without it. Default ``False``.
+    extrapolation_band
+        In the interval (:meth:`statistic_intervals`), at a level that no region-2 run exceeds: the
+        statistics with region 2's prediction moved by ``-+ z`` times its pointwise
+        spread (the leave-one-out jackknife sd, or the gap to the fit of one degree lower
+        where it nearly interpolates; a Gaussian process's posterior sd) join the range,
+        in place of region 2's jackknife of the statistic, which cannot see a fit that
+        puts no point above the level. Default ``False``; ``fit`` and ``suggest`` do not
+        use it.
 
     Attributes
     ----------
@@ -210,6 +218,7 @@ class ChangeSurface(TwoRegionSurrogate):
         fill_below: float = 0.1,
         fill_pool: str = "predicted",
         branch_level: bool = False,
+        extrapolation_band: bool = False,
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -232,6 +241,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.fill_below = fill_below
         self.fill_pool = fill_pool
         self.branch_level = branch_level
+        self.extrapolation_band = extrapolation_band
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -425,6 +435,7 @@ class ChangeSurface(TwoRegionSurrogate):
         as_float(self.C, "surrogate.C", low=0.0, low_open=True)
         as_bool(self.branch_boundary, "surrogate.branch_boundary")
         as_bool(self.branch_level, "surrogate.branch_level")
+        as_bool(self.extrapolation_band, "surrogate.extrapolation_band")
         as_choice(self.committee, "surrogate.committee", COMMITTEES)
         as_float(self.fill_below, "surrogate.fill_below", low=0.0, high=1.0)
         check_fill_pool(self.fill_pool)

@@ -899,6 +899,46 @@ class TwoRegionSurrogate(Surrogate):
         lower = lower.fit(Xk, yk, sample_weight=wk)
         return lower.predict(X_mc)
 
+    def _extrapolation_rows(
+        self,
+        X: NDArray[np.float64],
+        y: NDArray[np.float64],
+        X_mc: NDArray[np.float64],
+        s: NDArray[np.float64],
+        f: list[NDArray[np.float64]],
+        levels: list[float],
+        z: float,
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """The region-2 fit's prediction band at the levels it extrapolates to.
+
+        At a level that no region-2 run exceeds, ``P(y > L)`` rests on the fit beyond its
+        highest run, where a refit of the statistic cannot see its error (no refit that
+        puts no point above ``L`` moves the count). There the statistics with region 2's
+        prediction ``f_2 -+ z s_2`` on the points the fitted boundary gives it join the
+        range, ``s_2`` its pointwise spread (:meth:`_regional_spread`: the jackknife sd of
+        its leave-one-out refits, at least the gap to the fit of one degree lower where it
+        nearly interpolates, a Gaussian process's posterior sd). Returns those rows
+        (the estimate's values at the other statistics) and which levels are open.
+        """
+        from uqcore import surrogate_error as se
+
+        y2 = y[y > self.threshold_]
+        open_levels = np.array([not (y2 > L).any() for L in levels], dtype=bool)
+        if not open_levels.any():
+            return np.empty((0, 2 + len(levels))), open_levels
+        _, spread = self._regional_spread(X, y, X_mc)
+        fitted = np.where(s > 0, f[1], f[0])
+        keep = np.concatenate([[True, True], ~open_levels])
+        rows = []
+        for sign in (-1.0, 1.0):
+            g = np.where(s > 0, f[1] + sign * z * spread[1], f[0])
+            rows.append(
+                np.where(
+                    keep, se.statistics_vector(fitted, levels), se.statistics_vector(g, levels)
+                )
+            )
+        return np.array(rows), open_levels
+
     def statistic_intervals(
         self,
         X: ArrayLike,
@@ -968,7 +1008,14 @@ class TwoRegionSurrogate(Surrogate):
                     g[k] = f[k] + sign * band
                     other = se.statistics_vector(np.where(s > 0, g[1], g[0]), levels)
                     moved = np.vstack([moved, other])
-        sd = np.sqrt(var)
+        if bool(getattr(self, "extrapolation_band", False)):
+            rows, open_levels = self._extrapolation_rows(X, y, X_mc, s, f, levels, z)
+            moved = np.vstack([moved, rows])
+            if len(replicates[1]) > 1 and open_levels.any():
+                # there the band is region 2's jackknife, point by point: not counted twice
+                drop = np.concatenate([[False, False], open_levels])
+                var = var - np.where(drop, se.jackknife_variance(np.array(replicates[1])), 0.0)
+        sd = np.sqrt(np.maximum(var, 0.0))
         lower = np.minimum(moved.min(axis=0), estimate) - z * sd
         upper = np.maximum(moved.max(axis=0), estimate) + z * sd
         return se.report(

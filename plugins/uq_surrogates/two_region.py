@@ -33,6 +33,7 @@ from uq_surrogates.regions import (
     region2_gp,
 )
 from uqcore.errors import UQInputError
+from uqcore.options import as_bool
 
 
 class TwoRegionQuadratic(TwoRegionSurrogate):
@@ -82,6 +83,14 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         (default; Rasmussen & Williams eq. 5.12 with the hyperparameters of the fit to all
         the region-2 runs, one Cholesky) or ``"refit"`` (the hyperparameters optimized
         again in every fold, about ten times the cost in 4-D).
+    extrapolation_band
+        In :meth:`statistic_intervals`, at a level that no region-2 run exceeds: the
+        statistics with region 2's prediction moved by ``-+ z`` times its pointwise
+        spread (the leave-one-out jackknife sd, or the gap to the fit of one degree lower
+        where it nearly interpolates; a Gaussian process's posterior sd) join the range,
+        in place of region 2's jackknife of the statistic, which cannot see a fit that
+        puts no point above the level. Default ``False``; ``fit`` and ``suggest`` do not
+        use it.
 
     Attributes
     ----------
@@ -117,6 +126,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         acquisition: str = "boundary",
         bracket_budget: float | None = None,
         region2_loo: str = "closed-form",
+        extrapolation_band: bool = False,
     ) -> None:
         self.threshold = threshold
         self.threshold_fraction = threshold_fraction
@@ -128,6 +138,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         self.acquisition = acquisition
         self.bracket_budget = bracket_budget
         self.region2_loo = region2_loo
+        self.extrapolation_band = extrapolation_band
 
     def check_params(self) -> None:
         """Finite threshold, fraction in (0, 1), non-negative anchor weight, a grid size."""
@@ -136,6 +147,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         check_region2_loo(self.region2_loo)
         check_acquisition(self.acquisition)
         check_bracket_budget(self.bracket_budget)
+        as_bool(self.extrapolation_band, "surrogate.extrapolation_band")
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics: 6 in 1-D, 12 in 2-D (the paper used 8 and 15 points)."""

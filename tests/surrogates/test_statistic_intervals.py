@@ -138,3 +138,55 @@ def test_committee_votes_are_deterministic_bootstrap_classifiers():
     # a resample holding one class only is skipped: three points, one in region 2
     few = committee_votes(F[:3], np.array([True, False, False]), Fc, 1e4)
     assert 0 < len(few) < 24
+
+
+def _runs_below_the_bend():
+    """bending-onset (onset at 1.05, the branch levels off and climbs again past 1.15) run
+    up to 1.15 only, and a level 10% above the highest run: the quadratic through the
+    flat part puts too little probability above it."""
+    model = uqcore.load_model("bending-onset")
+    X = np.linspace(0.8, 1.15, 8)[:, None]
+    y = model.evaluate({"x1": X[:, 0]})["y"]
+    random = [RandomParameter("x1", "normal", {"mean": 1.0, "std": 0.1})]
+    return model, X, y, random
+
+
+def test_extrapolation_band_widens_where_the_fit_extrapolates_past_a_level():
+    model, X, y, random = _runs_below_the_bend()
+    L = 1.1 * y.max()
+    exact = model.exceedance(L, random)  # 0.056
+    s = uqcore.load_surrogate("two-region-quadratic").fit(X, y)
+    before = s.statistic_intervals(X, y, X_MC, [L])
+    after = s.set_params(extrapolation_band=True).statistic_intervals(X, y, X_MC, [L])
+    hi0 = before["exceedance"][0]["interval"][1]
+    lo1, hi1 = after["exceedance"][0]["interval"]
+    assert hi0 < exact  # the blind spot: measured [0.000, 0.052] against 0.056
+    assert lo1 <= exact <= hi1 and hi1 > hi0  # measured [0.000, 0.084]
+    assert after["exceedance"][0]["estimate"] == before["exceedance"][0]["estimate"]
+    assert after["mean"] == before["mean"] and after["std"] == before["std"]
+    # deterministic: the same report again, and from a fresh fit
+    assert s.statistic_intervals(X, y, X_MC, [L]) == after
+    fresh = uqcore.load_surrogate("two-region-quadratic", extrapolation_band=True).fit(X, y)
+    assert fresh.statistic_intervals(X, y, X_MC, [L]) == after
+
+
+@pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
+def test_extrapolation_band_keeps_a_level_the_runs_bracket(surrogate):
+    _, X, y, _ = _runs_below_the_bend()
+    levels = [0.5 * y.max(), 0.95 * y.max()]  # some region-2 run above each
+    params = {"boundary": "classifier"} if surrogate == "change-surface" else {}
+    s = uqcore.load_surrogate(surrogate, **params).fit(X, y)
+    before = s.statistic_intervals(X, y, X_MC, levels)
+    after = s.set_params(extrapolation_band=True).statistic_intervals(X, y, X_MC, levels)
+    assert after == before
+    # with one open level, only that level's interval moves
+    both = s.statistic_intervals(X, y, X_MC, [levels[0], 1.1 * y.max()])
+    assert both["exceedance"][0] == before["exceedance"][0]
+
+
+@pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
+def test_bad_extrapolation_band(surrogate):
+    X = _lhs(1, 8, 0)
+    s = uqcore.load_surrogate(surrogate, extrapolation_band="yes")
+    with pytest.raises(UQInputError, match="^surrogate.extrapolation_band: "):
+        s.fit(X, X[:, 0])
