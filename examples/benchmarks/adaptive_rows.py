@@ -33,3 +33,29 @@ VERSION_SPACE_ROWS = [
         _VERSION_SPACE | {"fill_below": 1.0, "branch_level": True},
     ),
 ]
+
+#: ``--interval KEY=VALUE``: surrogate parameters set after the final fit, for
+#: ``statistic_intervals`` only (an option that does not change ``fit`` or ``suggest``),
+#: so that a ``--cache`` replay remeasures the interval on the same designs and fits.
+INTERVAL_PARAMS: dict = {}
+
+
+def parse_interval(pairs: list[str]) -> dict:
+    """``["extrapolation_bound=true"]`` -> ``{"extrapolation_bound": True}`` (JSON values,
+    else the string), stored in :data:`INTERVAL_PARAMS`."""
+    import json
+
+    for pair in pairs:
+        key, _, value = pair.partition("=")
+        try:
+            INTERVAL_PARAMS[key] = json.loads(value)
+        except json.JSONDecodeError:
+            INTERVAL_PARAMS[key] = value
+    return INTERVAL_PARAMS
+
+
+def for_interval(surrogate):
+    """The fitted ``surrogate`` with :data:`INTERVAL_PARAMS` set (no refit)."""
+    if INTERVAL_PARAMS:
+        surrogate.set_params(**INTERVAL_PARAMS)
+    return surrogate

@@ -35,7 +35,7 @@ import time
 import warnings
 
 import numpy as np
-from adaptive_rows import VERSION_SPACE_ROWS
+from adaptive_rows import VERSION_SPACE_ROWS, for_interval, parse_interval
 from scipy import stats
 from scipy.stats import qmc
 from uq_surrogates import regions
@@ -352,7 +352,7 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, c
     else:
         X = lhs(d, budget, seed)
         y = full(X)
-    s.fit(X, y)
+    for_interval(s.fit(X, y))
     intervals = s.statistic_intervals(X, y, X_mc, levels)
     if PER_DESIGN:
         n2 = int((y > s.threshold_).sum()) if hasattr(s, "threshold_") else -1
@@ -378,7 +378,14 @@ def main() -> None:
     ap.add_argument(
         "--per-design", action="store_true", help="each design's region-2 runs and errors"
     )
+    ap.add_argument(
+        "--interval",
+        nargs="*",
+        default=[],
+        help="KEY=VALUE: surrogate parameters for the interval only, set after the fit",
+    )
     args = ap.parse_args()
+    parse_interval(args.interval)
     global PER_DESIGN
     PER_DESIGN = args.per_design
     INITIAL.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})

@@ -27,7 +27,7 @@ import time
 import warnings
 
 import numpy as np
-from adaptive_rows import VERSION_SPACE_ROWS
+from adaptive_rows import VERSION_SPACE_ROWS, for_interval, parse_interval
 from scipy import stats
 from scipy.stats import qmc
 from uq_surrogates.regions import adaptive_initial_size
@@ -148,7 +148,7 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive, exact=None)
             y = np.concatenate([y, full(X_mc[idx])])
         if path is not None:
             np.savez(path, X=X, y=y)
-    s.fit(X, y)
+    for_interval(s.fit(X, y))
     report = s.statistic_intervals(X, y, X_mc, levels)
     if PER_DESIGN:
         n2 = int((y > s.threshold_).sum()) if hasattr(s, "threshold_") else -1
@@ -188,7 +188,14 @@ def main() -> None:
     )
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
     ap.add_argument("--cache", default=None, help="directory of saved adaptive designs")
+    ap.add_argument(
+        "--interval",
+        nargs="*",
+        default=[],
+        help="KEY=VALUE: surrogate parameters for the interval only, set after the fit",
+    )
     args = ap.parse_args()
+    parse_interval(args.interval)
     global PER_DESIGN, CACHE
     PER_DESIGN = args.per_design
     if args.cache:

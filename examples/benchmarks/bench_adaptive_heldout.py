@@ -55,7 +55,7 @@ import warnings
 from typing import Any
 
 import numpy as np
-from adaptive_rows import VERSION_SPACE_ROWS
+from adaptive_rows import VERSION_SPACE_ROWS, for_interval, parse_interval
 from bench_adaptive_analytic import CASES as ANALYTIC
 from scipy import stats
 from scipy.optimize import brentq
@@ -235,7 +235,7 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive, saved=None)
         idx = s.suggest(X, y, X_mc, 1, levels=levels)
         X = np.vstack([X, X_mc[idx]])
         y = np.concatenate([y, full(X_mc[idx])])
-    s.fit(X, y)
+    for_interval(s.fit(X, y))
     report = s.statistic_intervals(X, y, X_mc, levels)
     return [(e["estimate"], e["interval"]) for e in report["exceedance"]], X, y, s
 
@@ -287,7 +287,14 @@ def main() -> None:
         default=None,
         help="directory of final designs (X, y): each kept there, reused (refitted) if there",
     )
+    ap.add_argument(
+        "--interval",
+        nargs="*",
+        default=[],
+        help="KEY=VALUE: surrogate parameters for the interval only, set after the fit",
+    )
     args = ap.parse_args()
+    parse_interval(args.interval)
     OVERRIDE.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     INITIAL.update(OVERRIDE)
     warnings.simplefilter("ignore")
