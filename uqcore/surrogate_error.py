@@ -44,29 +44,6 @@ def jackknife_variance(replicates: NDArray[np.float64]) -> NDArray[np.float64]:
     return (len(R) - 1) / len(R) * np.sum((R - R.mean(axis=0)) ** 2, axis=0)
 
 
-def lipschitz_envelope(
-    X: NDArray[np.float64], y: NDArray[np.float64], X_at: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """Upper Lipschitz envelope of the runs ``(X, y)`` at ``X_at``.
-
-    ``min_i (y_i + G |x - x_i|)``, ``G`` the largest secant slope between two runs (a
-    lower estimate of the function's Lipschitz constant), distances in the coordinates
-    given: the highest value a function of that slope through the runs can reach at each
-    point of ``X_at`` (McShane 1934). Needs at least two distinct runs; else ``max y``.
-    """
-    X, y, X_at = np.asarray(X, float), np.asarray(y, float), np.asarray(X_at, float)
-    D = np.sqrt(((X[:, None, :] - X[None, :, :]) ** 2).sum(axis=-1))
-    i, j = np.triu_indices(len(y), 1)
-    keep = D[i, j] > 0
-    if not keep.any():
-        return np.full(len(X_at), float(y.max()) if len(y) else -np.inf)
-    slope = float(np.max(np.abs(y[i] - y[j])[keep] / D[i, j][keep]))
-    out = np.full(len(X_at), np.inf)
-    for xi, yi in zip(X, y):  # one run at a time: memory O(len(X_at))
-        out = np.minimum(out, yi + slope * np.sqrt(((X_at - xi) ** 2).sum(axis=1)))
-    return out
-
-
 def z_value(confidence: float) -> float:
     """Two-sided normal quantile of ``confidence`` (1.96 for 0.95)."""
     return float(stats.norm.ppf(0.5 + 0.5 * confidence))
