@@ -21,6 +21,10 @@ Two sources: a finished ``uq run`` of a study with a full Monte Carlo reference
 case of ``bench_adaptive_heldout.py`` (``--heldout 4d-6 --seeds 0 1``, its rows at the
 default fill and the undisputed pool; 40 runs per design, about a minute each).
 
+With every speed of a study (``--velocity 23 25 27 29 31``) the last lines are each
+surrogate's coverage of ``P_full`` and mean width over the speeds and levels, without and
+with the band (the interval's coverage and width in ``adaptive_study_table.py``).
+
 Run:  python examples/benchmarks/diagnose_extrapolation.py --run DIR [--velocity 27 25]
       python examples/benchmarks/diagnose_extrapolation.py --heldout 4d-6 [--seeds 0 1]
 """
@@ -53,8 +57,10 @@ def lipschitz_envelope(X: np.ndarray, y: np.ndarray, X_at: np.ndarray) -> np.nda
     return out
 
 
-def diagnose(s, X, y, X_mc, levels, y_true, label: str) -> None:
-    """Print the per-level diagnosis of the fitted two-region surrogate ``s``."""
+def diagnose(s, X, y, X_mc, levels, y_true, label: str) -> list[tuple[bool, float, bool, float]]:
+    """Print the per-level diagnosis of the fitted two-region surrogate ``s``; per level,
+    whether the interval covers the candidates' true ``P`` and its width, without and
+    with the band."""
     in2 = s._signed_score(X_mc) > 0
     f = [s.models_[0].predict(X_mc), s.models_[1].predict(X_mc)]
     r2 = y > s.threshold_
@@ -78,9 +84,13 @@ def diagnose(s, X, y, X_mc, levels, y_true, label: str) -> None:
         f"== {label}: {int(r2.sum())} region-2 runs (highest {y2.max():.4f}), region 2 "
         f"{type(s.models_[1]).__name__}, boundary {s.boundary_info().get('kind')}"
     )
+    out = []
     for j, L in enumerate(levels):
         above = y_true > L
         e0, e1 = reports[False][j], reports[True][j]
+        (lo0, hi0), (lo1, hi1) = e0["interval"], e1["interval"]
+        P = float(above.mean())
+        out.append((lo0 <= P <= hi0, hi0 - lo0, lo1 <= P <= hi1, hi1 - lo1))
         print(
             f"  level {L:.4f}: {'bracketed' if (y2 > L).any() else 'extrapolated'}; "
             f"P of the candidates {above.mean():.4f}, estimate {e0['estimate']:.4f}, "
@@ -103,9 +113,20 @@ def diagnose(s, X, y, X_mc, levels, y_true, label: str) -> None:
             + ", ".join(f"{k} {p(v):.4f}" for k, v in forms.items())
             + f"; lipschitz {p(np.maximum(f[1], lipschitz)):.4f}"
         )
+    return out
 
 
-def from_run(run: Path, velocities: list[int]) -> None:
+def summary(label: str, rows: list[tuple[bool, float, bool, float]]) -> None:
+    """Coverage and mean width over ``rows`` of :func:`diagnose`, without and with the band."""
+    a = np.array(rows, dtype=float)
+    n = len(a)
+    print(
+        f"** {label}: covers {int(a[:, 0].sum())}/{n} at width {a[:, 1].mean():.3f}; with the "
+        f"band {int(a[:, 2].sum())}/{n} at {a[:, 3].mean():.3f}"
+    )
+
+
+def from_run(run: Path, velocities: list[float]) -> None:
     """Each two-region surrogate of a ``uq run`` directory, at each speed."""
     study = tomllib.loads((run / "study.toml").read_text())
     levels = study["outputs"]["levels"]
@@ -113,6 +134,7 @@ def from_run(run: Path, velocities: list[int]) -> None:
     for sur in study["surrogate"]:
         if sur["name"] not in ("change-surface", "two-region-quadratic"):
             continue
+        rows = []
         for v in velocities:
             path = run / f"training_velocity={v:g}_{sur['label']}.csv"
             if not path.exists():
@@ -123,7 +145,9 @@ def from_run(run: Path, velocities: list[int]) -> None:
             X, y = np.column_stack([T[n] for n in names]), T[output]
             X_mc = np.column_stack([S[n] for n in names])
             s = uqcore.load_surrogate(sur["name"], **sur["params"]).fit(X, y)
-            diagnose(s, X, y, X_mc, levels, S[f"full{output}"], f"{sur['label']}, {v:g} m/s")
+            label = f"{sur['label']}, {v:g} m/s"
+            rows += diagnose(s, X, y, X_mc, levels, S[f"full{output}"], label)
+        summary(sur["label"], rows)
 
 
 def from_heldout(case_id: str, seeds: list[int]) -> None:
@@ -140,15 +164,17 @@ def from_heldout(case_id: str, seeds: list[int]) -> None:
     for label, surrogate, params in heldout.METHODS[4]:
         if not (label.endswith("region 2 auto)") or label.endswith("undisputed)")):
             continue
+        rows = []
         for seed in seeds:
             _, X, y, s = heldout.run_design(model, case, surrogate, params, seed, X_mc, True)
-            diagnose(s, X, y, X_mc, case["levels"], y_true, f"{label}, seed {seed}")
+            rows += diagnose(s, X, y, X_mc, case["levels"], y_true, f"{label}, seed {seed}")
+        summary(label, rows)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--run", type=Path, help="a finished uq run directory")
-    ap.add_argument("--velocity", type=int, nargs="*", default=[27])
+    ap.add_argument("--velocity", type=float, nargs="*", default=[27.0])
     ap.add_argument("--heldout", help="a held-out 4-D case, e.g. 4d-6")
     ap.add_argument("--seeds", type=int, nargs="*", default=[0, 1])
     args = ap.parse_args()
