@@ -71,7 +71,9 @@ def diagnose(s, X, y, X_mc, levels, y_true, label: str) -> list[tuple[bool, floa
     nearest = np.min([np.sqrt(((Uc - u) ** 2).sum(axis=1)) for u in U2], axis=0)
     lipschitz = lipschitz_envelope(U2, y2, Uc)
     Xk, yk, wk, _ = s._regional_training(X, y)[1]
-    forms = {"gp": regions.region2_gp(Xk, yk).predict(X_mc)}
+    forms = {}
+    if len(np.unique(Xk, axis=0)) >= 3:  # as region2_choice: the GP from 3 distinct points
+        forms["gp"] = regions.region2_gp(Xk, yk).predict(X_mc)
     for name in ("quadratic", "square"):
         degree = regions.fallback_degree(len(yk), X.shape[1])
         model = QuadraticResponseSurface(degree=degree, squared=name == "square")
