@@ -958,7 +958,9 @@ class TwoRegionSurrogate(Surrogate):
         which is not monotone in the prediction, the members' own values). The range is
         widened by ``z`` times the root of the jackknife variance of the regional fits
         (leave-one-out, boundary fixed, summed over the regions) plus the Monte Carlo
-        variance of ``X_mc``. See :meth:`Surrogate.statistic_intervals`.
+        variance of ``X_mc``. With ``extrapolation_band``, at a level no region-2 run
+        exceeds, region 2's pointwise band replaces its jackknife of the statistic
+        (:meth:`_extrapolation_rows`). See :meth:`Surrogate.statistic_intervals`.
         """
         from uqcore import surrogate_error as se
 
