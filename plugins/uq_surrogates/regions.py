@@ -899,6 +899,29 @@ class TwoRegionSurrogate(Surrogate):
         lower = lower.fit(Xk, yk, sample_weight=wk)
         return lower.predict(X_mc)
 
+    def _posterior_calibration(self, k: int) -> float:
+        """How much region ``k``'s posterior sd understates its own leave-one-out errors.
+
+        For a Gaussian process, ``max(1, rms((y_i - mu_-i) / sd_-i))`` over its
+        closed-form leave-one-out folds (the cross-validation estimate of the variance
+        scale, Bachoc 2013): a posterior from a handful of runs whose hyperparameters
+        make it too sure is widened by what its own folds miss; never narrowed. 1 for a
+        model without a posterior (its spread is its refits' already) or with fewer than
+        three runs.
+        """
+        if not self._has_posterior(k):
+            return 1.0
+        model = self.models_[k]
+        try:
+            mean, sd = model.leave_one_out()
+        except ValueError:
+            return 1.0
+        ok = sd > 0
+        if not ok.any():
+            return 1.0
+        resid = (np.asarray(model.y_train_, dtype=float) - mean)[ok] / sd[ok]
+        return max(1.0, float(np.sqrt(np.mean(resid**2))))
+
     def _extrapolation_rows(
         self,
         X: NDArray[np.float64],
@@ -917,8 +940,9 @@ class TwoRegionSurrogate(Surrogate):
         prediction ``f_2 -+ z s_2`` on the points the fitted boundary gives it join the
         range, ``s_2`` its pointwise spread (:meth:`_regional_spread`: the jackknife sd of
         its leave-one-out refits, at least the gap to the fit of one degree lower where it
-        nearly interpolates, a Gaussian process's posterior sd). Returns those rows
-        (the estimate's values at the other statistics) and which levels are open.
+        nearly interpolates, a Gaussian process's posterior sd, scaled by
+        :meth:`_posterior_calibration`). Returns those rows (the estimate's values at the
+        other statistics) and which levels are open.
         """
         from uqcore import surrogate_error as se
 
@@ -927,11 +951,12 @@ class TwoRegionSurrogate(Surrogate):
         if not open_levels.any():
             return np.empty((0, 2 + len(levels))), open_levels
         _, spread = self._regional_spread(X, y, X_mc)
+        s2 = spread[1] * self._posterior_calibration(1)
         fitted = np.where(s > 0, f[1], f[0])
         keep = np.concatenate([[True, True], ~open_levels])
         rows = []
         for sign in (-1.0, 1.0):
-            g = np.where(s > 0, f[1] + sign * z * spread[1], f[0])
+            g = np.where(s > 0, f[1] + sign * z * s2, f[0])
             rows.append(
                 np.where(
                     keep, se.statistics_vector(fitted, levels), se.statistics_vector(g, levels)

@@ -87,7 +87,8 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         In :meth:`statistic_intervals`, at a level that no region-2 run exceeds: the
         statistics with region 2's prediction moved by ``-+ z`` times its pointwise
         spread (the leave-one-out jackknife sd, or the gap to the fit of one degree lower
-        where it nearly interpolates; a Gaussian process's posterior sd) join the range,
+        where it nearly interpolates; a Gaussian process's posterior sd, widened by the
+        rms of its standardized leave-one-out errors where that exceeds 1) join the range,
         in place of region 2's jackknife of the statistic, which cannot see a fit that
         puts no point above the level. Default ``False``; ``fit`` and ``suggest`` do not
         use it.

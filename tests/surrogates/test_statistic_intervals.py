@@ -170,6 +170,24 @@ def test_extrapolation_band_widens_where_the_fit_extrapolates_past_a_level():
     assert fresh.statistic_intervals(X, y, X_MC, [L]) == after
 
 
+def test_extrapolation_band_calibrates_a_gaussian_process_on_its_own_folds():
+    # three region-2 runs on the bend's flat part, the region-2 GP: its posterior is too
+    # sure beyond them (it puts 1.2% above a level the branch never reaches, interval
+    # [0.0095, 0.0155] against 0); its leave-one-out errors are 32 of its own sds
+    model = uqcore.load_model("bending-onset")
+    X = np.linspace(0.8, 1.2, 8)[:, None]
+    y = model.evaluate({"x1": X[:, 0]})["y"]
+    L = 1.1 * y.max()
+    exact = model.exceedance(L, [RandomParameter("x1", "normal", {"mean": 1.0, "std": 0.1})])
+    s = uqcore.load_surrogate("two-region-quadratic", region2_model="gp").fit(X, y)
+    assert s._posterior_calibration(0) == 1.0  # region 1: a polynomial, its refits' spread
+    assert s._posterior_calibration(1) > 10.0  # measured 31.6
+    lo0, hi0 = s.statistic_intervals(X, y, X_MC, [L])["exceedance"][0]["interval"]
+    s.set_params(extrapolation_band=True)
+    lo1, hi1 = s.statistic_intervals(X, y, X_MC, [L])["exceedance"][0]["interval"]
+    assert not lo0 <= exact <= hi0 and lo1 <= exact <= hi1  # measured [0.000, 0.086]
+
+
 @pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
 def test_extrapolation_band_keeps_a_level_the_runs_bracket(surrogate):
     _, X, y, _ = _runs_below_the_bend()
