@@ -9,7 +9,9 @@ and what each candidate term would put above the level, the fitted boundary kept
 
 - ``band``: region 2's prediction plus 1.96 times its pointwise spread (the jackknife
   sd of its leave-one-out refits, at least its gap to the fit of one degree lower where
-  it nearly interpolates, a Gaussian process's posterior sd: ``extrapolation_band``);
+  it nearly interpolates, a Gaussian process's posterior sd), and with a GP's sd scaled
+  by ``k``, the rms of its standardized leave-one-out errors where over 1
+  (``extrapolation_band``);
 - ``forms``: region 2 refitted as each of the "auto" choice's model forms (quadratic,
   square, Gaussian process);
 - ``lipschitz``: the highest value a function through the region-2 runs with their
@@ -66,6 +68,7 @@ def diagnose(s, X, y, X_mc, levels, y_true, label: str) -> list[tuple[bool, floa
     r2 = y > s.threshold_
     y2 = y[r2]
     _, spread = s._regional_spread(X, y, X_mc)
+    k = s._posterior_calibration(1)
     mu, sd = X_mc.mean(axis=0), X_mc.std(axis=0)
     U2, Uc = (X[r2] - mu) / sd, (X_mc - mu) / sd
     nearest = np.min([np.sqrt(((Uc - u) ** 2).sum(axis=1)) for u in U2], axis=0)
@@ -111,7 +114,8 @@ def diagnose(s, X, y, X_mc, levels, y_true, label: str) -> list[tuple[bool, floa
             return float(np.mean(np.where(in2, g2, f[0]) > L))
 
         print(
-            f"    above the level: band {p(f[1] + 1.96 * spread[1]):.4f}; forms "
+            f"    above the level: band {p(f[1] + 1.96 * spread[1]):.4f} (the GP's sd scaled "
+            f"by k = {k:.2f}: {p(f[1] + 1.96 * k * spread[1]):.4f}); forms "
             + ", ".join(f"{k} {p(v):.4f}" for k, v in forms.items())
             + f"; lipschitz {p(np.maximum(f[1], lipschitz)):.4f}"
         )
