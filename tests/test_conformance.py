@@ -13,6 +13,7 @@ from uq_surrogates.change_surface import ChangeSurface
 from uq_surrogates.gp import GaussianProcess
 from uq_surrogates.pce import PolynomialChaos
 from uq_surrogates.quadratic import QuadraticResponseSurface
+from uq_surrogates.single_index import SingleIndex
 from uq_surrogates.two_region import TwoRegionQuadratic
 from uq_testmodels.hopf import HopfOscillator
 from uq_testmodels.ishigami import Ishigami
@@ -60,6 +61,7 @@ SURROGATES = {
     "change-surface": ChangeSurface(),
     "pce": PolynomialChaos(degree=2),
     "gp": GaussianProcess(n_restarts_optimizer=0),
+    "single-index": SingleIndex(),
 }
 
 

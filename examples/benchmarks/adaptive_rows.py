@@ -33,3 +33,16 @@ VERSION_SPACE_ROWS = [
         _VERSION_SPACE | {"fill_below": 1.0, "branch_level": True},
     ),
 ]
+
+#: The best 2-D row (fill first, branch level) with the single-index region-2 model:
+#: offered to "auto" ("auto-index") and alone ("index"; the polynomial where region 2
+#: has fewer than 3 runs per input).
+_INDEX_LABEL = "change-surface classifier (midpoint, region 2 {}, exceedance, version space"
+INDEX_ROWS = [
+    (
+        _INDEX_LABEL.format(model) + ", fill first, branch level)",
+        "change-surface",
+        _VERSION_SPACE | {"fill_below": 1.0, "branch_level": True, "region2_model": model},
+    )
+    for model in ("auto-index", "index")
+]

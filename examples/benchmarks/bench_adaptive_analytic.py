@@ -35,7 +35,7 @@ import time
 import warnings
 
 import numpy as np
-from adaptive_rows import VERSION_SPACE_ROWS
+from adaptive_rows import INDEX_ROWS, VERSION_SPACE_ROWS
 from scipy import stats
 from scipy.stats import qmc
 from uq_surrogates import regions
@@ -200,6 +200,7 @@ CASES = {
                 },
             ),
             *VERSION_SPACE_ROWS,
+            *INDEX_ROWS,
             ("gp", "gp", {}),
         ],
     ),

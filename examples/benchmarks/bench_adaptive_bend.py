@@ -27,7 +27,7 @@ import time
 import warnings
 
 import numpy as np
-from adaptive_rows import VERSION_SPACE_ROWS
+from adaptive_rows import INDEX_ROWS, VERSION_SPACE_ROWS
 from scipy import stats
 from scipy.stats import qmc
 from uq_surrogates.regions import adaptive_initial_size
@@ -102,6 +102,7 @@ METHODS = {
             CLASSIFIER | GP2 | EXCEEDANCE,
         ),
         *VERSION_SPACE_ROWS,
+        *INDEX_ROWS,
         ("gp", "gp", {}),
     ],
 }

@@ -55,7 +55,7 @@ import warnings
 from typing import Any
 
 import numpy as np
-from adaptive_rows import VERSION_SPACE_ROWS
+from adaptive_rows import INDEX_ROWS, VERSION_SPACE_ROWS
 from bench_adaptive_analytic import CASES as ANALYTIC
 from scipy import stats
 from scipy.optimize import brentq
@@ -126,6 +126,7 @@ METHODS = {
             },
         ),
         *VERSION_SPACE_ROWS,
+        *INDEX_ROWS,
         ("gp", "gp", {}),
     ],
 }

@@ -50,8 +50,10 @@ from uq_surrogates.regions import (
     check_region2_model,
     committee_votes,
     fallback_degree,
+    AUTO_CHOICES,
     region2_choice,
     region2_gp,
+    region2_index,
 )
 from uq_surrogates.version_space import VersionSpace, augment, sample_version_space
 from uqcore.errors import UQInputError
@@ -117,11 +119,14 @@ class ChangeSurface(TwoRegionSurrogate):
         (middle of the admissible gap) or ``"extrapolate"`` (where the region-2 fit
         reaches the threshold); the latter two keep the logistic-regression direction.
     region2_model
-        ``"quadratic"`` (default), ``"square"``, ``"auto"`` or ``"gp"`` (region 2 a
+        ``"quadratic"`` (default), ``"square"``, ``"auto"``, ``"gp"`` (region 2 a
         Gaussian process with a linear trend, whatever ``region_models`` says): as in
         :class:`~uq_surrogates.two_region.TwoRegionQuadratic`, for a ``"quadratic"``
         region-2 model (``"square"``: its polynomial fitted to ``y |y|``; ``"auto"``: the
-        quadratic, the square or the Gaussian process by leave-one-out).
+        quadratic, the square or the Gaussian process by leave-one-out), ``"index"`` (the
+        ``single-index`` surrogate, a nondecreasing function of a linear or quadratic
+        score, with 3 or more region-2 runs per input) or ``"auto-index"`` (``"auto"``
+        with the single index among its candidates).
     acquisition
         ``"boundary"`` (default) or ``"exceedance"``: what :meth:`suggest` targets, as in
         :class:`~uq_surrogates.two_region.TwoRegionQuadratic`.
@@ -616,12 +621,18 @@ class ChangeSurface(TwoRegionSurrogate):
                 yk = np.concatenate([yk, np.full(len(Xa), self.threshold_)])
                 wk = np.concatenate([wk, wa])
             choice = self.region2_model
-            if k == 1 and choice == "auto" and name == "quadratic":
+            if k == 1 and choice in AUTO_CHOICES and name == "quadratic":
                 degree = fallback_degree(len(yk), d, int(params.get("degree", 2)))
-                choice = region2_choice(choice, degree, Xk, yk, wk, self.region2_loo)
+                below = (X[~region2], y[~region2], self.threshold_)
+                choice = region2_choice(choice, degree, Xk, yk, wk, self.region2_loo, below)
             if k == 1 and choice == "gp" and len(np.unique(Xk, axis=0)) >= 2:
                 models.append(region2_gp(Xk, yk))
                 continue
+            if k == 1 and choice == "index":
+                index = region2_index(Xk, yk, wk, (X[~region2], y[~region2], self.threshold_))
+                if index is not None:  # else (too few runs) the regional polynomial
+                    models.append(index)
+                    continue
             if k == 1 and name == "quadratic" and choice == "square":
                 params = {**params, "squared": True}
             models.append(self._fit_region_model(name, params, Xk, yk, wk, k + 1))

@@ -7,6 +7,7 @@ from uq_surrogates.change_surface import ChangeSurface
 from uq_surrogates.gp import GaussianProcess
 from uq_surrogates.pce import PolynomialChaos
 from uq_surrogates.quadratic import QuadraticResponseSurface
+from uq_surrogates.single_index import SingleIndex
 from uq_surrogates.two_region import TwoRegionQuadratic
 
 
@@ -18,3 +19,4 @@ def register_surrogates(register):
     register("change-surface", ChangeSurface)
     register("pce", PolynomialChaos)
     register("gp", GaussianProcess)
+    register("single-index", SingleIndex)

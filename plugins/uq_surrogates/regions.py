@@ -178,7 +178,9 @@ def check_boundary_estimate(value: object) -> str:
     return str(as_choice(value, "surrogate.boundary_estimate", BOUNDARY_ESTIMATES))
 
 
-REGION2_MODELS = ("quadratic", "square", "auto", "gp")
+REGION2_MODELS = ("quadratic", "square", "auto", "gp", "index", "auto-index")
+#: the choices that compare models by leave-one-out: "auto-index" offers the single index too
+AUTO_CHOICES = ("auto", "auto-index")
 ACQUISITIONS = ("boundary", "exceedance")
 
 
@@ -277,6 +279,69 @@ def region2_gp_loo(
     return out
 
 
+#: Region-2 points per input below which "index" falls back to the polynomial and
+#: "auto-index" does not offer it: the score's d - 1 free coefficients, an intercept and
+#: at least two slopes of G, with as many points again to spare.
+INDEX_MIN_POINTS = 3
+
+
+def region2_index_usable(n: int, d: int) -> bool:
+    """Whether ``n`` region-2 points in ``d`` inputs fit :func:`region2_index`."""
+    return n >= max(INDEX_MIN_POINTS * d, d + 4)
+
+
+def region2_index(
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None = None,
+) -> Surrogate | None:
+    """Region 2's single-index surface ``y = G(s(x))`` (:class:`SingleIndex`), or ``None``.
+
+    The score is quadratic in the standardized inputs where the region has two points
+    more than that fit's coefficients (2-D: 9, 4-D: 18), else linear; ``G`` is
+    nondecreasing (past the boundary the branch grows with the distance to it).
+    ``below = (X1, y1, threshold)``: the region-1 runs, censored at the threshold (they
+    say only that the branch is below it there, which places the score's low end).
+    ``None`` where the region has too few points (:func:`region2_index_usable`): the
+    caller fits its polynomial instead.
+    """
+    from uq_surrogates.single_index import SingleIndex
+
+    n, d = X.shape
+    if not region2_index_usable(n, d):
+        return None
+    degree = 2 if n >= SingleIndex(score_degree=2).n_coefficients(d) + 2 else 1
+    model = SingleIndex(score_degree=degree)
+    if below is not None and len(below[1]):
+        X1, y1, threshold = below
+        model.set_params(censor_below=float(threshold))
+        cap = np.minimum(np.asarray(y1, dtype=float), threshold)  # at most the threshold
+        X, y = np.vstack([X, X1]), np.concatenate([y, cap])
+        weights = np.concatenate([weights, np.ones(len(y1))])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return model.fit(X, y, sample_weight=weights)
+
+
+def region2_index_loo(
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None = None,
+) -> NDArray[np.float64]:
+    """Leave-one-out predictions at ``X`` of :func:`region2_index`, refitted in every fold
+    (the region-1 runs ``below`` kept in every fold; ``nan`` where a fold has too few
+    points)."""
+    out = np.full(len(y), np.nan)
+    for i in range(len(y)):
+        keep = np.arange(len(y)) != i
+        model = region2_index(X[keep], y[keep], weights[keep], below)
+        if model is not None:
+            out[i] = model.predict(X[i : i + 1])[0]
+    return out
+
+
 def region2_choice(
     choice: str,
     degree: int,
@@ -284,8 +349,9 @@ def region2_choice(
     y: NDArray[np.float64],
     weights: NDArray[np.float64],
     gp_loo: str = "closed-form",
+    below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None = None,
 ) -> str:
-    """The region-2 model for ``region2_model = choice``: "quadratic", "square" or "gp".
+    """The region-2 model for ``region2_model = choice``: "quadratic", "square", "gp", "index".
 
     ``"auto"`` compares the leave-one-out error (in output units, weighted sum of squares)
     on the region's points of the polynomial of ``degree`` in ``y``, the one in ``y |y|``
@@ -296,11 +362,13 @@ def region2_choice(
     linear solve); the Gaussian process's leave-one-out is by ``gp_loo``
     (:func:`region2_gp_loo`): by default in closed form with the hyperparameters of the
     fit to all the points, ``"refit"`` optimizes them again in every fold (the
-    surrogates' ``region2_loo``).
+    surrogates' ``region2_loo``). ``"auto-index"`` adds the single-index surface of
+    :func:`region2_index` (with the region-1 runs ``below``) to the three, where every
+    fold keeps :data:`INDEX_MIN_POINTS` per input and more (refitted in every fold).
     """
     from uq_surrogates.quadratic import QuadraticResponseSurface
 
-    if choice != "auto":
+    if choice not in AUTO_CHOICES:
         return choice
     n_coef = comb(X.shape[1] + degree, degree)
     if len(y) - 1 < n_coef:  # every fold must still determine the polynomial
@@ -308,10 +376,16 @@ def region2_choice(
     names = ["quadratic", "square"]
     if len(np.unique(X, axis=0)) - 1 >= 3:
         names.append("gp")
+    if choice == "auto-index" and region2_index_usable(len(y) - 1, X.shape[1]):
+        names.append("index")
     errors = {}
     for name in names:
         if name == "gp":
             residuals = region2_gp_loo(X, y, gp_loo) - y
+        elif name == "index":
+            residuals = region2_index_loo(X, y, weights, below) - y
+            if not np.isfinite(residuals).all():
+                continue
         else:
             residuals = np.empty(len(y))
             for i in range(len(y)):

@@ -31,6 +31,7 @@ from uq_surrogates.regions import (
     fallback_degree,
     region2_choice,
     region2_gp,
+    region2_index,
 )
 from uqcore.errors import UQInputError
 
@@ -66,7 +67,12 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         surrogate, a Gaussian process with a linear trend, whose posterior spread feeds
         :meth:`suggest` and the intervals: a branch of any smooth shape between its runs)
         or ``"auto"`` (the one of the three with the smallest leave-one-out error on the
-        region-2 runs; the quadratic when the region has too few runs to tell).
+        region-2 runs; the quadratic when the region has too few runs to tell);
+        ``"index"`` (the ``single-index`` surrogate ``y = G(s(x))``, ``G`` nondecreasing
+        and ``s`` a linear or quadratic score: a branch that grows, levels off or bends
+        with the distance past the boundary; the quadratic where region 2 has fewer than
+        3 runs per input) or ``"auto-index"`` (``"auto"`` with the single index among
+        its candidates).
     acquisition
         What :meth:`suggest` targets when given levels: ``"boundary"`` (the boundary's
         disputed probability first, then the level crossings) or ``"exceedance"`` (the
@@ -255,15 +261,22 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
                 weights = np.concatenate([weights, wa])
             squared = False
             if k == 1:
+                below = (X1, y1, self.threshold_)
                 choice = region2_choice(
-                    self.region2_model, degs[k], Xk, yk, weights, self.region2_loo
+                    self.region2_model, degs[k], Xk, yk, weights, self.region2_loo, below
                 )
                 if choice == "gp" and len(np.unique(Xk, axis=0)) < 2:
                     choice = "quadratic"  # a Gaussian process needs two distinct points
+                index = region2_index(Xk, yk, weights, below) if choice == "index" else None
+                if choice == "index" and index is None:
+                    choice = "quadratic"  # too few region-2 points for the single index
                 self.region2_choice_ = choice
                 squared = self.region2_squared_ = choice == "square"
                 if choice == "gp":
                     models.append(region2_gp(Xk, yk))
+                    continue
+                if index is not None:
+                    models.append(index)
                     continue
             model = QuadraticResponseSurface(degree=degs[k], squared=squared)
             models.append(model.fit(Xk, yk, weights))

@@ -18,6 +18,7 @@ from uq_surrogates.change_surface import ChangeSurface
 from uq_surrogates.gp import GaussianProcess
 from uq_surrogates.pce import PolynomialChaos
 from uq_surrogates.quadratic import QuadraticResponseSurface
+from uq_surrogates.single_index import SingleIndex
 from uq_surrogates.two_region import TwoRegionQuadratic
 
 TOO_FEW_POINTS = "refuses fewer training points than coefficients (by design)"
@@ -52,6 +53,13 @@ TWO_REGION = {
 }  # fmt: skip
 
 
+SINGLE_INDEX = {
+    # the knots of G sit at quantiles of the training scores, which a repeated point moves
+    # and a weight does not
+    "check_sample_weight_equivalence_on_dense_data": "knots at the runs' quantiles (by design)",
+}
+
+
 def expected_failures(estimator):
     if isinstance(estimator, TwoRegionQuadratic):
         return TWO_REGION
@@ -61,6 +69,8 @@ def expected_failures(estimator):
             "check_n_features_in_after_fitting": TOO_FEW_POINTS,
             "check_estimators_nan_inf": TOO_FEW_POINTS,
         }
+    if isinstance(estimator, SingleIndex):
+        return SINGLE_INDEX
     if estimator.degree == 1:  # d + 1 coefficients: only the 30-feature, 27-sample check
         return {"check_sample_weight_equivalence_on_dense_data": TOO_FEW_POINTS}
     failures = dict(UNDERDETERMINED)
@@ -78,6 +88,7 @@ def expected_failures(estimator):
         PolynomialChaos(degree=1),
         TwoRegionQuadratic(),
         ChangeSurface(boundary="classifier"),
+        SingleIndex(),
     ],
     expected_failed_checks=expected_failures,
 )

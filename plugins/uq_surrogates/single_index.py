@@ -1,0 +1,329 @@
+"""Single-index response surface ``y = G(s(x))``: a monotone function of a low-degree score.
+
+Past a Hopf bifurcation the limit-cycle amplitude is a monotone function of the distance
+past the flutter boundary (the normal form's square root near onset, levelled off or
+bent by the nonlinearity further out), and the distance is a smooth function of the
+inputs. So a post-bifurcation branch is modelled as ``y = G(s(x))`` with
+
+- ``s = theta . f(z)`` a score: ``f`` the monomials of degree 1 (or 1 and 2) of the
+  standardized inputs ``z = (x - mean) / std``, ``|theta| = 1``;
+- ``G`` nondecreasing, C1, piecewise quadratic: ``G' = sum_j c_j B_j(s)`` with ``c_j >= 0``
+  and ``B_j`` the hat functions on knots at quantiles of the training scores (the two
+  outer ones constant beyond the end knots, so ``G`` continues linearly with its end
+  slopes outside the runs), fitted by nonnegative least squares
+  (:func:`scipy.optimize.nnls`) for a given score.
+
+The score's direction is fitted by Levenberg-Marquardt on the profile sum of squares
+(``G`` refitted at every trial score) from the better of two starts: the least-squares
+fit of ``y`` on ``f`` (for normal inputs the direction of a single-index model, up to its
+scale: Brillinger 1983) and that of ``y |y|`` (whose branch is linear in the distance past
+a supercritical onset). Nothing is random: the fit is deterministic.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import nnls
+from sklearn.utils.validation import _check_sample_weight
+
+from uq_surrogates._validation import check_fit_data, check_predict_data
+from uq_surrogates.quadratic import monomial_powers, polynomial_features
+from uqcore.errors import UQInputError
+from uqcore.options import as_float, as_int, as_optional
+from uqcore.surrogate import Surrogate
+
+MAX_KNOTS = 6  # knots of G' (its slopes): enough for a branch that bends twice
+MAX_ITER = 60  # Levenberg-Marquardt iterations on the score
+SCAN = 128  # directions of the score's scan before the descent (from the best three)
+
+
+def slope_basis(s: NDArray[np.float64], knots: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Antiderivatives from ``knots[0]`` of the hat functions on ``knots``, (n, len(knots)).
+
+    Hat ``j`` is 1 at ``knots[j]`` and 0 at the other knots, linear between them; the first
+    is 1 below ``knots[0]`` and the last 1 above ``knots[-1]``. With nonnegative
+    coefficients the combination of the columns is nondecreasing, C1, piecewise
+    quadratic, and linear outside the knots.
+    """
+    s = np.asarray(s, dtype=float)
+    k = np.asarray(knots, dtype=float)
+    m = len(k)
+    h = np.diff(k)
+    # integral of hat j over the interval [k_i, k_{i+1}]: trapezoid of its two end values
+    eye = np.eye(m)
+    cum = np.vstack([np.zeros(m), np.cumsum(0.5 * h[:, None] * (eye[:-1] + eye[1:]), axis=0)])
+    i = np.clip(np.searchsorted(k, s, side="right") - 1, 0, m - 2)
+    u = s - k[i]
+    below, above = s < k[0], s > k[-1]
+    u = np.where(below | above, 0.0, u)
+    v0, v1 = eye[i], eye[i + 1]
+    out = cum[i] + v0 * u[:, None] + (v1 - v0) * (u**2 / (2 * h[i]))[:, None]
+    out[below] = eye[0] * (s[below] - k[0])[:, None]
+    out[above] = cum[-1] + eye[-1] * (s[above] - k[-1])[:, None]
+    return out
+
+
+def slope_values(s: NDArray[np.float64], knots: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The hat functions of :func:`slope_basis` themselves at ``s``, (n, len(knots))."""
+    k = np.asarray(knots, dtype=float)
+    eye = np.eye(len(k))
+    return np.column_stack(
+        [np.interp(np.asarray(s, dtype=float), k, eye[j]) for j in range(len(k))]
+    )
+
+
+def _knots(s: NDArray[np.float64], n_knots: int) -> NDArray[np.float64]:
+    """``n_knots`` knots at equally spaced quantiles of the scores ``s`` (strictly increasing)."""
+    q = np.quantile(s, np.linspace(0.0, 1.0, n_knots))
+    span = float(s.max() - s.min())
+    if span <= 0:
+        span = 1.0
+    # quantiles of tied scores coincide: spread them to a small positive spacing
+    return q[0] + np.maximum.accumulate(q - q[0] + np.arange(n_knots) * 1e-9 * span)
+
+
+def fit_monotone(
+    s: NDArray[np.float64], y: NDArray[np.float64], w: NDArray[np.float64], n_knots: int
+) -> tuple[NDArray[np.float64], float, NDArray[np.float64], float]:
+    """Nondecreasing ``G`` of :func:`slope_basis` fitted to ``(s, y)``, weights ``w``.
+
+    Returns (knots, intercept, slopes >= 0, weighted SSE). The intercept is free: it is the
+    difference of two nonnegative coefficients of +1 and -1 columns.
+    """
+    knots = _knots(s, n_knots)
+    B = slope_basis(s, knots)
+    r = np.sqrt(w)
+    A = np.column_stack([np.ones(len(s)), -np.ones(len(s)), B]) * r[:, None]
+    coef, norm = nnls(A, y * r, maxiter=50 * A.shape[1])
+    return knots, float(coef[0] - coef[1]), coef[2:], float(norm**2)
+
+
+class SingleIndex(Surrogate):
+    """Single-index surface ``y = G(theta . f(z))`` with ``G`` monotone (module docstring).
+
+    Parameters
+    ----------
+    score_degree
+        Degree of the score's monomials of the standardized inputs: 1 (a linear score,
+        ``d`` coefficients) or 2 (with the squares and cross products, for a boundary
+        that curves; ``d (d + 3) / 2`` coefficients).
+    n_knots
+        Knots of ``G'`` (the number of slopes of ``G``), at least 2; ``None`` (default):
+        ``min(6, max(2, n // 2))`` for ``n`` uncensored training points (the slopes'
+        signs, not their number, keep ``G`` from following noise: most end at zero).
+    censor_below
+        ``None`` (default) or a level: a training output at or below it is censored, it
+        says only that ``G(s) <= censor_below`` there. ``G`` is fitted to the others, and a
+        censored run whose fitted ``G`` exceeds the level adds its excess to the score's
+        least squares. A two-region fit passes its region-1 runs so, with the
+        threshold: they place the score's low end (the boundary) without bending ``G``.
+
+    Attributes
+    ----------
+    center_, scale_
+        Mean and standard deviation of each input (scale 1 for a constant input).
+    powers_
+        Monomial exponents of the score's features (no constant).
+    fcenter_, fscale_
+        Mean and standard deviation of each feature on the training points.
+    theta_
+        The score's coefficients on the standardized features, ``|theta_| = 1``.
+    knots_, intercept_, slopes_
+        ``G``: knots of its slopes (in score units), ``G(knots_[0]) = intercept_``,
+        nonnegative slopes at the knots.
+    training_sse_
+        Weighted sum of squared residuals of the fit.
+    """
+
+    def __init__(
+        self, score_degree: int = 1, n_knots: int | None = None, censor_below: float | None = None
+    ) -> None:
+        self.score_degree = score_degree
+        self.n_knots = n_knots
+        self.censor_below = censor_below
+
+    def check_params(self) -> None:
+        """``score_degree``: 1 or 2; ``n_knots``: ``None`` or an integer from 2 to 20;
+        ``censor_below``: ``None`` or a number."""
+        as_int(self.score_degree, "surrogate.score_degree", low=1, high=2)
+        as_optional(self.n_knots, as_int, "surrogate.n_knots", low=2, high=20)
+        as_optional(self.censor_below, as_float, "surrogate.censor_below")
+
+    def _n_features(self, n_features: int) -> int:
+        return len(monomial_powers(n_features, int(self.score_degree))) - 1
+
+    def n_coefficients(self, n_features: int) -> int:
+        """Fewest points: the score's free coefficients (``p - 1``), an intercept, 2 slopes."""
+        return self._n_features(n_features) + 2
+
+    def _features(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        Z = (X - self.center_) / self.scale_
+        return polynomial_features(Z, self.powers_)
+
+    def fit(
+        self, X: ArrayLike, y: ArrayLike, sample_weight: ArrayLike | None = None
+    ) -> SingleIndex:
+        """Fit the score and ``G``; ``sample_weight`` weights the squared residuals."""
+        self.check_params()
+        X, y = check_fit_data(self, X, y)
+        n, d = X.shape
+        w = (
+            np.ones(n)
+            if sample_weight is None
+            else _check_sample_weight(sample_weight, X, ensure_non_negative=True)
+        )
+        if not (w > 0).any():
+            raise UQInputError(
+                "sample_weight", "all sample weights are zero", "give some weight > 0"
+            )
+        self.center_ = X.mean(axis=0)
+        scale = X.std(axis=0)
+        self.scale_ = np.where(scale > 0, scale, 1.0)
+        self.powers_ = monomial_powers(d, int(self.score_degree))[1:]
+        F = self._features(X)
+        self.fcenter_ = F.mean(axis=0)
+        fscale = F.std(axis=0)
+        self.fscale_ = np.where(fscale > 0, fscale, 1.0)
+        F = (F - self.fcenter_) / self.fscale_
+        cap = np.inf if self.censor_below is None else float(self.censor_below)
+        censored = y <= cap if self.censor_below is not None else np.zeros(n, dtype=bool)
+        n_fit = int((~censored).sum())
+        if n_fit < 2:
+            raise UQInputError(
+                "surrogate.censor_below",
+                f"leaves {n_fit} of {n} training outputs above {cap:.6g} to fit G",
+                "lower it, or give more runs above it",
+            )
+        if self.n_knots is None:
+            n_knots = min(MAX_KNOTS, max(2, n_fit // 2))
+        else:
+            n_knots = int(self.n_knots)
+        linear = np.flatnonzero(self.powers_.sum(axis=1) == 1)
+        self.theta_, self.training_sse_ = _fit_score(F, y, w, censored, cap, n_knots, linear)
+        s = (F @ self.theta_)[~censored]
+        self.knots_, self.intercept_, self.slopes_, _ = fit_monotone(
+            s, y[~censored], w[~censored], n_knots
+        )
+        return self
+
+    def _score(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        return ((self._features(X) - self.fcenter_) / self.fscale_) @ self.theta_
+
+    def predict(self, X: ArrayLike) -> NDArray[np.float64]:
+        """``G(s(x))`` at ``X`` (n, d)."""
+        X = check_predict_data(self, X)
+        return self.intercept_ + slope_basis(self._score(X), self.knots_) @ self.slopes_
+
+    def index(self, X: ArrayLike) -> NDArray[np.float64]:
+        """The fitted score ``s(x)`` (``G``'s argument) at ``X``."""
+        return self._score(check_predict_data(self, X))
+
+
+def _profile(
+    F: NDArray[np.float64],
+    y: NDArray[np.float64],
+    w: NDArray[np.float64],
+    censored: NDArray[np.bool_],
+    cap: float,
+    theta: NDArray[np.float64],
+    n_knots: int,
+) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
+    """Profile SSE of a score ``theta``, its residuals and ``G'`` at the runs.
+
+    ``G`` is refitted to the uncensored runs; a censored run adds ``(G(s) - cap)^2`` where
+    ``G(s) > cap`` (its residual is 0 elsewhere).
+    """
+    s = F @ theta
+    s_fit = s[~censored]
+    if np.ptp(s_fit) <= 1e-12 * max(1.0, float(np.abs(s_fit).max())):
+        return np.inf, np.zeros(len(y)), np.zeros(len(y))
+    knots, c0, slopes, _ = fit_monotone(s_fit, y[~censored], w[~censored], n_knots)
+    g = c0 + slope_basis(s, knots) @ slopes
+    r = y - g
+    r[censored] = np.minimum(cap - g[censored], 0.0)
+    return float(np.sum(w * r * r)), r, slope_values(s, knots) @ slopes
+
+
+def _start(F: NDArray[np.float64], target: NDArray[np.float64], w) -> NDArray[np.float64]:
+    """Weighted least-squares direction of ``target`` on the centred features (unit norm)."""
+    r = np.sqrt(w)
+    A = np.column_stack([np.ones(len(F)), F]) * r[:, None]
+    c, *_ = scipy.linalg.lstsq(A, target * r, lapack_driver="gelsy")
+    theta = c[1:]
+    norm = np.linalg.norm(theta)
+    return theta / norm if norm > 0 else np.eye(F.shape[1])[0]
+
+
+def _fit_score(
+    F: NDArray[np.float64],
+    y: NDArray[np.float64],
+    w: NDArray[np.float64],
+    censored: NDArray[np.bool_],
+    cap: float,
+    n_knots: int,
+    linear: NDArray[np.int64] | None = None,
+) -> tuple[NDArray[np.float64], float]:
+    """Levenberg-Marquardt on the unit score ``theta`` (module docstring); (theta, SSE).
+
+    ``linear``: the columns of ``F`` that are the linear features (the first ones), for a
+    quadratic score: the linear score's fit is then one more start.
+    """
+    u = ~censored
+    starts = [_start(F[u], y[u], w[u]), _start(F[u], y[u] * np.abs(y[u]), w[u])]
+    if censored.any():  # the whole response, the censored runs at their values
+        starts += [_start(F, y, w), _start(F, y * np.abs(y), w)]
+
+    def profile(theta):
+        return _profile(F, y, w, censored, cap, theta, n_knots)
+
+    if linear is not None and len(linear) < F.shape[1]:
+        # the linear score's own fit, its quadratic terms zero: the curvature a correction
+        lin, _ = _fit_score(F[:, : len(linear)], y, w, censored, cap, n_knots)
+        starts.append(np.concatenate([lin, np.zeros(F.shape[1] - len(linear))]))
+    if F.shape[1] > 1:
+        # a deterministic scan of the sphere (unscrambled Sobol points, signs both ways)
+        from scipy.stats import norm, qmc
+
+        sobol = qmc.Sobol(F.shape[1], scramble=False).random(SCAN + 1)[1:]
+        scan = norm.ppf(np.clip(sobol, 1e-6, 1 - 1e-6))
+        norms = np.linalg.norm(scan, axis=1)
+        starts += list(scan[norms > 1e-9] / norms[norms > 1e-9, None])
+    values = [profile(t)[0] for t in starts]
+    best = np.argsort(values, kind="stable")[:3]
+    fits = [_descend(F, y, w, profile, starts[i], u) for i in best]
+    return min(fits, key=lambda f: f[1])
+
+
+def _descend(F, y, w, profile, theta, u) -> tuple[NDArray[np.float64], float]:
+    """Levenberg-Marquardt from ``theta`` on the profile SSE; (theta, SSE)."""
+    sse, r, slope = profile(theta)
+    mu = 1e-3
+    sw = np.sqrt(w)
+    for _ in range(MAX_ITER):
+        active = (r != 0) | u  # a censored run below its cap does not pull
+        J = (slope[:, None] * F) * (sw * active)[:, None]
+        JtJ = J.T @ J
+        g = J.T @ (r * sw)
+        diag = np.diag(JtJ).copy()
+        diag = np.where(diag > 0, diag, 1.0)
+        improved = False
+        while mu < 1e8:
+            try:
+                step = np.linalg.solve(JtJ + mu * np.diag(diag), g)
+            except np.linalg.LinAlgError:
+                mu *= 10.0
+                continue
+            trial = theta + step
+            trial /= np.linalg.norm(trial)
+            sse_t, r_t, slope_t = profile(trial)
+            if sse_t < sse * (1 - 1e-10):
+                improved = sse - sse_t > 1e-9 * max(sse, 1e-300)
+                theta, sse, r, slope = trial, sse_t, r_t, slope_t
+                mu = max(mu / 10.0, 1e-9)
+                break
+            mu *= 10.0
+        if not improved:
+            break
+    return theta, float(sse)
