@@ -268,6 +268,11 @@ CASES = {
                 _BRANCH_4D | {"branch_level": True},
             ),
             (
+                "change-surface (extrapolate, branch, region 2 auto-index, branch level)",
+                "change-surface",
+                _BRANCH_4D | {"branch_level": True, "region2_model": "auto-index"},
+            ),
+            (
                 "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed, "
                 "branch level)",
                 "change-surface",

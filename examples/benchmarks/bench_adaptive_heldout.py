@@ -139,6 +139,8 @@ ROWS_4D = (
     # the same two with the boundary as the region-2 fit's level set (branch_level)
     "change-surface (extrapolate, branch, region 2 auto, branch level)",
     "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed, branch level)",
+    # the level-set row with the single index offered to "auto"
+    "change-surface (extrapolate, branch, region 2 auto-index, branch level)",
 )
 METHODS[4] = [row for row in ANALYTIC["boundary-4d"][2] if row[0] in ROWS_4D]
 assert len(METHODS[4]) == len(ROWS_4D), "bench_adaptive_analytic's 4-D rows were renamed"
