@@ -43,6 +43,7 @@ and with ``--per-case`` one row per case.
 Run:  python examples/benchmarks/bench_adaptive_heldout.py [--cases 8] [--designs 8]
       [--mc 20000] [--seed 2026] [--per-case] [--methods LABEL-SUBSTRING ...]
       [--only LHS|adaptive] [--dims 1 2 4] [--seed-4d 2028] [--per-design] [--cache DIR]
+      [--case-ids 4d-8 4d-9 ...]
 """
 
 from __future__ import annotations
@@ -285,6 +286,7 @@ def main() -> None:
     ap.add_argument("--only", choices=("LHS", "adaptive"), help="one kind of design")
     ap.add_argument("--dims", type=int, nargs="*", default=[1, 2], choices=(1, 2, 4))
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
+    ap.add_argument("--case-ids", nargs="*", default=None, help="only these cases (e.g. 4d-8)")
     ap.add_argument(
         "--cache",
         default=None,
@@ -306,6 +308,8 @@ def main() -> None:
                 | {"id": f"4d-{i}", "mc_seed": 12345 + 400 + i, "seed": args.seed_4d}
             )
     cases = [c for c in cases if c["d"] in args.dims]
+    if args.case_ids:
+        cases = [c for c in cases if c["id"] in args.case_ids]
     if args.cache:
         os.makedirs(args.cache, exist_ok=True)
     print("| case | d | onset | sigma | P(region 2) | levels | exact P |")

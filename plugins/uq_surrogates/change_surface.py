@@ -51,6 +51,7 @@ from uq_surrogates.regions import (
     committee_votes,
     fallback_degree,
     AUTO_CHOICES,
+    index_degree,
     region2_choice,
     region2_gp,
     region2_index,
@@ -628,8 +629,9 @@ class ChangeSurface(TwoRegionSurrogate):
             if k == 1 and choice == "gp" and len(np.unique(Xk, axis=0)) >= 2:
                 models.append(region2_gp(Xk, yk))
                 continue
-            if k == 1 and choice == "index":
-                index = region2_index(Xk, yk, wk, (X[~region2], y[~region2], self.threshold_))
+            if k == 1 and choice.startswith("index"):
+                below = (X[~region2], y[~region2], self.threshold_)
+                index = region2_index(Xk, yk, wk, below, index_degree(choice))
                 if index is not None:  # else (too few runs) the regional polynomial
                     models.append(index)
                     continue

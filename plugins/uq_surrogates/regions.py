@@ -290,29 +290,55 @@ def region2_index_usable(n: int, d: int) -> bool:
     return n >= max(INDEX_MIN_POINTS * d, d + 4)
 
 
+def index_degrees(n: int, d: int) -> list[int]:
+    """The score degrees :func:`region2_index` can fit from ``n`` region-2 points in ``d``
+    inputs: 1 where usable, and 2 where there are two points more than its coefficients
+    (2-D: 9, 4-D: 18)."""
+    from uq_surrogates.single_index import SingleIndex
+
+    if not region2_index_usable(n, d):
+        return []
+    return [1, 2] if n >= SingleIndex(score_degree=2).n_coefficients(d) + 2 else [1]
+
+
+def index_degree(choice: str) -> int | None:
+    """The score degree a region-2 choice names: ``"index-1"`` 1, ``"index-2"`` 2,
+    ``"index"`` ``None`` (chosen by :func:`region2_index`)."""
+    return int(choice.rsplit("-", 1)[1]) if choice.startswith("index-") else None
+
+
 def region2_index(
     X: NDArray[np.float64],
     y: NDArray[np.float64],
     weights: NDArray[np.float64],
     below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None = None,
+    score_degree: int | None = None,
 ) -> Surrogate | None:
     """Region 2's single-index surface ``y = G(s(x))`` (:class:`SingleIndex`), or ``None``.
 
-    The score is quadratic in the standardized inputs where the region has two points
-    more than that fit's coefficients (2-D: 9, 4-D: 18), else linear; ``G`` is
-    nondecreasing (past the boundary the branch grows with the distance to it).
-    ``below = (X1, y1, threshold)``: the region-1 runs, censored at the threshold (they
-    say only that the branch is below it there, which places the score's low end).
-    ``None`` where the region has too few points (:func:`region2_index_usable`): the
-    caller fits its polynomial instead.
+    ``G`` is nondecreasing (past the boundary the branch grows with the distance to it);
+    the score is linear or quadratic in the standardized inputs: ``score_degree``, or
+    where both can be fitted (:func:`index_degrees`) the one of smaller leave-one-out
+    error (the linear on ties). ``below = (X1, y1, threshold)``: the region-1 runs,
+    censored at the threshold (they say only that the branch is below it there, which
+    places the score's low end). ``None`` where the region has too few points
+    (:func:`region2_index_usable`): the caller fits its polynomial instead.
     """
     from uq_surrogates.single_index import SingleIndex
 
     n, d = X.shape
-    if not region2_index_usable(n, d):
+    degrees = index_degrees(n, d)
+    if not degrees:
         return None
-    degree = 2 if n >= SingleIndex(score_degree=2).n_coefficients(d) + 2 else 1
-    model = SingleIndex(score_degree=degree)
+    if score_degree is None:
+        score_degree = degrees[0]
+        if len(degrees) > 1:
+            errors = []
+            for k in degrees:
+                r = region2_index_loo(X, y, weights, below, k) - y
+                errors.append(float(np.sum(weights * r * r)) if np.isfinite(r).all() else np.inf)
+            score_degree = degrees[int(np.argmin(errors))]
+    model = SingleIndex(score_degree=int(score_degree))
     if below is not None and len(below[1]):
         X1, y1, threshold = below
         model.set_params(censor_below=float(threshold))
@@ -328,15 +354,18 @@ def region2_index_loo(
     X: NDArray[np.float64],
     y: NDArray[np.float64],
     weights: NDArray[np.float64],
-    below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None = None,
+    below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None,
+    score_degree: int,
 ) -> NDArray[np.float64]:
-    """Leave-one-out predictions at ``X`` of :func:`region2_index`, refitted in every fold
-    (the region-1 runs ``below`` kept in every fold; ``nan`` where a fold has too few
-    points)."""
+    """Leave-one-out predictions at ``X`` of :func:`region2_index` with the score of
+    ``score_degree``, refitted in every fold (the region-1 runs ``below`` kept in every
+    fold; ``nan`` where a fold has too few points for it)."""
     out = np.full(len(y), np.nan)
     for i in range(len(y)):
         keep = np.arange(len(y)) != i
-        model = region2_index(X[keep], y[keep], weights[keep], below)
+        if score_degree not in index_degrees(int(keep.sum()), X.shape[1]):
+            continue
+        model = region2_index(X[keep], y[keep], weights[keep], below, score_degree)
         if model is not None:
             out[i] = model.predict(X[i : i + 1])[0]
     return out
@@ -351,7 +380,8 @@ def region2_choice(
     gp_loo: str = "closed-form",
     below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None = None,
 ) -> str:
-    """The region-2 model for ``region2_model = choice``: "quadratic", "square", "gp", "index".
+    """The region-2 model for ``region2_model = choice``: "quadratic", "square", "gp",
+    "index", or "index-1" / "index-2" (the single index with a linear / quadratic score).
 
     ``"auto"`` compares the leave-one-out error (in output units, weighted sum of squares)
     on the region's points of the polynomial of ``degree`` in ``y``, the one in ``y |y|``
@@ -363,8 +393,9 @@ def region2_choice(
     (:func:`region2_gp_loo`): by default in closed form with the hyperparameters of the
     fit to all the points, ``"refit"`` optimizes them again in every fold (the
     surrogates' ``region2_loo``). ``"auto-index"`` adds the single-index surface of
-    :func:`region2_index` (with the region-1 runs ``below``) to the three, where every
-    fold keeps :data:`INDEX_MIN_POINTS` per input and more (refitted in every fold).
+    :func:`region2_index` (with the region-1 runs ``below``) to the three, with a linear
+    and with a quadratic score ("index-1", "index-2"), each where every fold can fit it
+    (:func:`index_degrees`; refitted in every fold).
     """
     from uq_surrogates.quadratic import QuadraticResponseSurface
 
@@ -376,14 +407,14 @@ def region2_choice(
     names = ["quadratic", "square"]
     if len(np.unique(X, axis=0)) - 1 >= 3:
         names.append("gp")
-    if choice == "auto-index" and region2_index_usable(len(y) - 1, X.shape[1]):
-        names.append("index")
+    if choice == "auto-index":
+        names += [f"index-{k}" for k in index_degrees(len(y) - 1, X.shape[1])]
     errors = {}
     for name in names:
         if name == "gp":
             residuals = region2_gp_loo(X, y, gp_loo) - y
-        elif name == "index":
-            residuals = region2_index_loo(X, y, weights, below) - y
+        elif name.startswith("index-"):
+            residuals = region2_index_loo(X, y, weights, below, int(name[-1])) - y
             if not np.isfinite(residuals).all():
                 continue
         else:

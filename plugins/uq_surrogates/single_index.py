@@ -35,8 +35,23 @@ from uqcore.options import as_float, as_int, as_optional
 from uqcore.surrogate import Surrogate
 
 MAX_KNOTS = 6  # knots of G' (its slopes): enough for a branch that bends twice
-MAX_ITER = 60  # Levenberg-Marquardt iterations on the score
-SCAN = 128  # directions of the score's scan before the descent (from the best three)
+MAX_ITER = 30  # Levenberg-Marquardt iterations on the score
+SCAN_LOG2 = 6  # 2**6 directions of the score's scan before the descent (from the best two)
+
+
+def _hat_coefficients(knots: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``C`` with hat ``j`` = ``[1, 0, ..] (j = 0) + sum_i C[i, j] relu(s - knots[i])``."""
+    m = len(knots)
+    inv = 1.0 / np.diff(knots)
+    C = np.zeros((m, m))
+    for j in range(m):
+        if j > 0:  # rises from knots[j - 1] to 1 at knots[j]
+            C[j - 1, j] += inv[j - 1]
+            C[j, j] -= inv[j - 1]
+        if j < m - 1:  # falls from 1 at knots[j] to 0 at knots[j + 1]
+            C[j, j] -= inv[j]
+            C[j + 1, j] += inv[j]
+    return C
 
 
 def slope_basis(s: NDArray[np.float64], knots: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -49,35 +64,26 @@ def slope_basis(s: NDArray[np.float64], knots: NDArray[np.float64]) -> NDArray[n
     """
     s = np.asarray(s, dtype=float)
     k = np.asarray(knots, dtype=float)
-    m = len(k)
-    h = np.diff(k)
-    # integral of hat j over the interval [k_i, k_{i+1}]: trapezoid of its two end values
-    eye = np.eye(m)
-    cum = np.vstack([np.zeros(m), np.cumsum(0.5 * h[:, None] * (eye[:-1] + eye[1:]), axis=0)])
-    i = np.clip(np.searchsorted(k, s, side="right") - 1, 0, m - 2)
-    u = s - k[i]
-    below, above = s < k[0], s > k[-1]
-    u = np.where(below | above, 0.0, u)
-    v0, v1 = eye[i], eye[i + 1]
-    out = cum[i] + v0 * u[:, None] + (v1 - v0) * (u**2 / (2 * h[i]))[:, None]
-    out[below] = eye[0] * (s[below] - k[0])[:, None]
-    out[above] = cum[-1] + eye[-1] * (s[above] - k[-1])[:, None]
+    r = np.maximum(s[:, None] - k[None, :], 0.0)
+    out = (0.5 * r * r) @ _hat_coefficients(k)
+    out[:, 0] += s - k[0]
     return out
 
 
 def slope_values(s: NDArray[np.float64], knots: NDArray[np.float64]) -> NDArray[np.float64]:
     """The hat functions of :func:`slope_basis` themselves at ``s``, (n, len(knots))."""
+    s = np.asarray(s, dtype=float)
     k = np.asarray(knots, dtype=float)
-    eye = np.eye(len(k))
-    return np.column_stack(
-        [np.interp(np.asarray(s, dtype=float), k, eye[j]) for j in range(len(k))]
-    )
+    out = np.maximum(s[:, None] - k[None, :], 0.0) @ _hat_coefficients(k)
+    out[:, 0] += 1.0
+    return out
 
 
 def _knots(s: NDArray[np.float64], n_knots: int) -> NDArray[np.float64]:
     """``n_knots`` knots at equally spaced quantiles of the scores ``s`` (strictly increasing)."""
-    q = np.quantile(s, np.linspace(0.0, 1.0, n_knots))
-    span = float(s.max() - s.min())
+    order = np.sort(s)
+    q = np.interp(np.linspace(0.0, len(s) - 1.0, n_knots), np.arange(len(s)), order)
+    span = float(order[-1] - order[0])
     if span <= 0:
         span = 1.0
     # quantiles of tied scores coincide: spread them to a small positive spacing
@@ -286,12 +292,12 @@ def _fit_score(
         # a deterministic scan of the sphere (unscrambled Sobol points, signs both ways)
         from scipy.stats import norm, qmc
 
-        sobol = qmc.Sobol(F.shape[1], scramble=False).random(SCAN + 1)[1:]
+        sobol = qmc.Sobol(F.shape[1], scramble=False).random_base2(SCAN_LOG2)
         scan = norm.ppf(np.clip(sobol, 1e-6, 1 - 1e-6))
         norms = np.linalg.norm(scan, axis=1)
         starts += list(scan[norms > 1e-9] / norms[norms > 1e-9, None])
     values = [profile(t)[0] for t in starts]
-    best = np.argsort(values, kind="stable")[:3]
+    best = np.argsort(values, kind="stable")[:2]
     fits = [_descend(F, y, w, profile, starts[i], u) for i in best]
     return min(fits, key=lambda f: f[1])
 

@@ -29,6 +29,7 @@ from uq_surrogates.regions import (
     check_region2_loo,
     check_region2_model,
     fallback_degree,
+    index_degree,
     region2_choice,
     region2_gp,
     region2_index,
@@ -267,8 +268,13 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
                 )
                 if choice == "gp" and len(np.unique(Xk, axis=0)) < 2:
                     choice = "quadratic"  # a Gaussian process needs two distinct points
-                index = region2_index(Xk, yk, weights, below) if choice == "index" else None
-                if choice == "index" and index is None:
+                is_index = choice.startswith("index")
+                index = (
+                    region2_index(Xk, yk, weights, below, index_degree(choice))
+                    if is_index
+                    else None
+                )
+                if is_index and index is None:
                     choice = "quadratic"  # too few region-2 points for the single index
                 self.region2_choice_ = choice
                 squared = self.region2_squared_ = choice == "square"
