@@ -39,6 +39,7 @@ from uq_surrogates.change_point import search_level
 from uq_surrogates.logistic import logistic_classifier
 from uq_surrogates.quadratic import QuadraticResponseSurface, monomial_powers, polynomial_features
 from uq_surrogates.regions import (
+    AUTO_CHOICES,
     AnchoredObjective,
     ExtrapolationObjective,
     TwoRegionSurrogate,
@@ -50,7 +51,6 @@ from uq_surrogates.regions import (
     check_region2_model,
     committee_votes,
     fallback_degree,
-    AUTO_CHOICES,
     index_degree,
     region2_choice,
     region2_gp,
