@@ -35,7 +35,7 @@ import time
 import warnings
 
 import numpy as np
-from adaptive_rows import VERSION_SPACE_ROWS, for_interval, parse_interval
+from adaptive_rows import INDEX_ROWS, VERSION_SPACE_ROWS, for_interval, parse_interval
 from scipy import stats
 from scipy.stats import qmc
 from uq_surrogates import regions
@@ -200,6 +200,7 @@ CASES = {
                 },
             ),
             *VERSION_SPACE_ROWS,
+            *INDEX_ROWS,
             ("gp", "gp", {}),
         ],
     ),
@@ -265,6 +266,11 @@ CASES = {
                 "change-surface (extrapolate, branch, region 2 auto, branch level)",
                 "change-surface",
                 _BRANCH_4D | {"branch_level": True},
+            ),
+            (
+                "change-surface (extrapolate, branch, region 2 auto-index, branch level)",
+                "change-surface",
+                _BRANCH_4D | {"branch_level": True, "region2_model": "auto-index"},
             ),
             (
                 "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed, "
