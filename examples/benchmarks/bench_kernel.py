@@ -187,7 +187,7 @@ def _rep_deriv(S, K, W, dims, reps):
 @numba.njit(**_J)
 def _rep_predict(S, Fl, K, W, dims, reps):
     for _ in range(reps):
-        sk.predict(S, Fl, K, W, dims)
+        sk.predict(S, Fl, K, W, dims, 0)
 
 
 @numba.njit(**_J)
@@ -197,9 +197,9 @@ def _rep_correct(S, Fl, K, W, dims, reps):
 
 
 @numba.njit(**_J)
-def _rep_finish(S, Fl, K, W, dims, reps):
+def _rep_finish(S, Fl, K, W, dims, every, reps):
     for _ in range(reps):
-        sk.finish(S, Fl, K, W, dims)
+        sk.finish(S, Fl, K, W, dims, 0, every)
 
 
 def profile(fid: str, got: dict, mach: dict) -> None:
@@ -219,7 +219,7 @@ def profile(fid: str, got: dict, mach: dict) -> None:
     d1_lin = _timer(_rep_v1, (z, G0, Dq, Dv, GH, GHU, KL, CL, S2, tri[:0], coef[:0], f, force,
                               tmp, W), reps)  # fmt: skip
     gen = n <= sk.MAX_MODES  # above it v2 is v1's loop with the blocked derivative
-    d2 = pr = co = fi = math.nan
+    d2 = pr = co = fi = fi_m = math.nan
     if not gen:
         C, pi, ti, lj = ck.plan(Dq, Dv, tri, coef)
         Pw, Fw = ck.scratch(n)
@@ -234,7 +234,8 @@ def profile(fid: str, got: dict, mach: dict) -> None:
         d2 = _timer(_rep_deriv, (S, K, W, dims), reps)
         pr = _timer(_rep_predict, (S, Fl, K, W, dims), reps)
         co = _timer(_rep_correct, (S, Fl, K, W, dims), reps)
-        fi = _timer(_rep_finish, (S, Fl, K, W, dims), reps)
+        fi = _timer(_rep_finish, (S, Fl, K, W, dims, True), reps)  # renamed (one substep)
+        fi_m = _timer(_rep_finish, (S, Fl, K, W, dims, False), reps)  # the masked shift
     d2_fl = sk.deriv_flops(n) if gen else ck.deriv_flops(n, padding=False)
     print(
         f"\nProfile, {fid} fidelity ({n} modes, {len(tri)} monomials), one tile of {W}, "
@@ -244,7 +245,8 @@ def profile(fid: str, got: dict, mach: dict) -> None:
         f"({'generated' if gen else 'blocked product of cubic_kernel'}, {d2_fl / (d2 / W) / 1e9:.1f} "
         f"GFLOP/s, {d2_fl / (d2 / W) / 1e9 / mach['per_core'] * 2:.2f} of the 256-bit peak), "
         f"predictor pass {pr / W * 1e9:.1f}, corrector pass "
-        f"{co / W * 1e9:.1f}, final pass {fi / W * 1e9:.1f}\n"
+        f"{co / W * 1e9:.1f}, final pass {fi / W * 1e9:.1f} (history renamed; "
+        f"{fi_m / W * 1e9:.1f} with the masked shift)\n"
         "\n| path | total (ns / sample-step) | product | derivatives | corrector lanes "
         "masked | rest | substeps / step | passes / substep (open) | lanes run / open |"
         "\n|---|---|---|---|---|---|---|---|---|"

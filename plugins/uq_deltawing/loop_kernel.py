@@ -819,6 +819,29 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
     return used
 
 
+#: Fewest lanes at which :func:`_march2` renames the structural history; below it, the
+#: masked shift (at a few lanes the copies cost little, and a sample alone, two lanes,
+#: then takes the other path than in a full tile: the same bits, tested).
+RENAME_LANES = 16
+
+
+@numba.njit(fastmath=LOOP_FASTMATH, inline="always", error_model="numpy")
+def _unrotate(Zs, Fs, rot, n2, W):
+    """Move the slots of rotation ``rot`` (:data:`uq_deltawing.struct_kernel.HISTORY`)
+    back to rotation 0: ``Z_j`` from slot ``(j + rot) % 4`` to slot ``j``, lanes < W."""
+    for i in range(n2):
+        for b in range(W):
+            z0, z1, z2, z3 = (
+                Zs[rot][i, b],
+                Zs[(1 + rot) % 4][i, b],
+                Zs[(2 + rot) % 4][i, b],
+                Zs[(3 + rot) % 4][i, b],
+            )
+            f0, f1, f2 = Fs[rot][i, b], Fs[(1 + rot) % 4][i, b], Fs[(2 + rot) % 4][i, b]
+            Zs[0][i, b], Zs[1][i, b], Zs[2][i, b], Zs[3][i, b] = z0, z1, z2, z3
+            Fs[0][i, b], Fs[1][i, b], Fs[2][i, b] = f0, f1, f2
+
+
 def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=False):  # noqa: ANN001
     """:func:`march_chunk` with the structural substep generated for the mode count
     (:mod:`uq_deltawing.struct_kernel`; up to :data:`~uq_deltawing.struct_kernel.MAX_MODES`
@@ -837,16 +860,17 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
     Fl = np.zeros(len(sk.FLAG_ROWS) * T, dtype=np.bool_)
     rows2 = tuple(
         S2[lay[k] : lay[k] + (2 * n if k in sk.STATE_ROWS else n)]
-        for k in ("Z0", "Z1", "Z2", "Z3", "F0", "F1", "F2", "PP", "CP", "zs", "k1", "k2", "k3",
-                  "fk", "zn", "G0", "KL", "CL")
+        for k in ("Z0", "Z1", "Z2", "Z3", "F0", "F1", "F2", "F3", "PP", "CP", "zs", "k1", "k2",
+                  "k3", "fk", "zn", "G0", "KL", "CL")
     )  # fmt: skip
     rows1 = tuple(S2[lay[k]] for k in sk.SAMPLE_ROWS)
     flags = tuple(Fl[i * T : (i + 1) * T] for i in range(len(sk.FLAG_ROWS)))
     Dm = cpl.D
     K = sk.constants(Dm[:, 1 : 1 + n], Dm[:, 1 + n :], cpl.coef)
     p = n_blk * pn
+    lanes = lane_rows(pn, MT.shape[0] - pn, MT.shape[1] - pn)
     if n_blk == 1:  # the product across the samples: see product_lanes
-        rows = lane_rows(pn, MT.shape[0] - pn, MT.shape[1] - pn)[2]  # MT: the blocks
+        rows = lanes[2]  # MT: the blocks
         MT = pack_lanes(MT, pn)
         H = np.zeros((0, 0))
         HL = np.zeros(2 * rows * T)  # two buffers, one after the other
@@ -861,13 +885,13 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
     G0P, G0E = np.zeros((r if linear else 0, T)), np.zeros((r if linear else 0, T))
     return _march2(
         MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, rows2, rows1, flags,
-        NS, diverged, dims, stats, G0P, G0E,
+        NS, diverged, dims, stats, G0P, G0E, lanes,
     )  # fmt: skip
 
 
 @numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
 def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, rows2, rows1,
-            flags, NS, diverged, dims, stats, G0P, G0E):  # fmt: skip
+            flags, NS, diverged, dims, stats, G0P, G0E, lanes):  # fmt: skip
     """:func:`_march` with the substep of :mod:`uq_deltawing.struct_kernel`: ``S``, ``Fl``
     the tile state and flags, ``rows2``, ``rows1``, ``flags`` views of their blocks, ``K``
     the derivative's constants; the same steps, masks and formulas in the same order.
@@ -878,7 +902,14 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
     the load), ``MT`` packed by :func:`pack_lanes`: :func:`product_lanes` reads one and
     writes the next state and the load into the other, and the loop swaps them; ``H``
     (``TILE``, ``2 n_blk pn + m``) is then empty, else it holds the sample-major ring
-    buffer of :func:`product`."""
+    buffer of :func:`product`; ``lanes`` is :func:`lane_rows` of the one-block history.
+
+    As in :func:`_march`, each step runs over the lanes up to the last live one, and the
+    structural history is renamed when every sample takes the substep or never steps
+    again (the lanes that do not step then are failed or past their last step, whose
+    results are written): the rotation ``rot`` of
+    :data:`uq_deltawing.struct_kernel.HISTORY`'s slots, ``Z0`` the view ``Zs[rot]``;
+    else shifted by masked copies. The same values either way."""
     alpha = cpl.alpha
     tol, max_sub = cpl.tol, cpl.max_sub
     nsub, hs, h, hU, g = smp.nsub, smp.hs, smp.h, smp.hU, smp.g
@@ -890,22 +921,19 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
     r = Dm.shape[0]
     b_all = z_init.shape[1]
     p = n_blk * pn
-    Z0, Z1, Z2, Z3, F0, F1, F2, PP, CP, zs, k1, k2, k3, fk, zn, G0, KL, CL = rows2
+    Z0, Z1, Z2, Z3, F0, F1, F2, F3, PP, CP, zs, k1, k2, k3, fk, zn, G0, KL, CL = rows2
+    Zs, Fs = (Z0, Z1, Z2, Z3), (F0, F1, F2, F3)  # the slots: Z_j is Zs[(j + rot) % 4]
     HS, GH, GHU, S2, FS, NP = rows1
     first, ham, act, done = flags
     T = P.shape[1]
     lin = G0P.shape[0] > 0
     # a one-block history: rows of the lanes (lane_rows), the two buffers A and B of HL
-    B = LANE_BLOCK
-    m_u = Dm.shape[1]
-    m4 = -(-m_u // B) * B
-    y0 = m4 + -(-pn // B) * B  # the first load row
-    nJ = y0 // B  # the column blocks of MT (pack_lanes)
+    m4, y0, _, nJ = lanes  # the first state row, the first load row, MT's column blocks
     nrow = HL.shape[0] // (2 * T)
     HA = HL[: nrow * T]
     HB = HL[nrow * T :]
     E = S[S.shape[0] - len(END_ROWS) * T :]  # the window rows (end_of_tile_lanes)
-    lanes = not cpl.saturate  # the cycle tracking of saturation runs end_of_tile
+    by_lanes = not cpl.saturate  # the cycle tracking of saturation runs end_of_tile
     used = 0
     for lo in range(0, b_all, T):
         nl = 0  # live samples of the tile: a prefix (most steps first)
@@ -941,23 +969,32 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                 CL[i, l] = cl[i, lo + l]
         for i in range(n2):
             for l in range(W):
-                Z0[i, l] = z_init[i, lo + l]
-                F0[i, l] = f_init[i, lo + l]
+                Zs[0][i, l] = z_init[i, lo + l]  # rotation 0 at a tile's start
+                Fs[0][i, l] = f_init[i, lo + l]
         nmin = smp.n_steps[lo]
         for l in range(nl):
             nmin = min(nmin, smp.n_steps[lo + l])
-        if lanes:
+        if by_lanes:
             window_in(lo, W, E, smp, win)
         pos = n_blk - 1  # the window is blocks pos + 1 .. pos + n_blk
+        rot = 0
         for k in range(smp.n_steps[lo]):
             smax = 0
+            last = 0
+            n_live = 0
             for l in range(W):
                 b = lo + l
                 # samples past nl (padding) take part masked out, never active
                 NS[l] = 0 if (l >= nl or failed[b] or smp.n_steps[b] <= k) else nsub[b]
                 smax = max(smax, NS[l])
+                last = l + 1 if NS[l] > 0 else last
+                n_live += 1 if NS[l] > 0 else 0
             if smax == 0:  # every sample of the tile has failed or settled
                 break
+            # the lanes past the last live one are done for good: dropped (as _march)
+            W = last + (last & 1)
+            nw = min(nl, W)
+            Z0 = Zs[rot]
             # -- aerodynamics: the input u_k of step k, then one product gives the new
             # history entry and the wake part of y_{k+1} (times g: G0)
             if n_blk == 1:  # the input as rows of lanes, then the product across them
@@ -994,6 +1031,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                 n_rk, n_ham = substep_lanes(k, sub, NS, W, act, ham, first)
                 if n_rk + n_ham == 0:
                     continue
+                Z0, F0 = Zs[rot], Fs[rot]
                 if n_rk > 0:  # RK4 starter (each sample's first three structural steps)
                     stats[3] += n_rk
                     for i in range(n2):
@@ -1020,7 +1058,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                             PP[i, b] = v if rk else PP[i, b]
                             CP[i, b] = v if rk else CP[i, b]
                 if n_ham > 0:  # Hamming: predictor, modifier, iterated corrector
-                    sk.predict(S, Fl, K, W, dims)
+                    sk.predict(S, Fl, K, W, dims, rot)
                     n_open = 0
                     for b in range(W):
                         done[b] = not ham[b]
@@ -1035,18 +1073,25 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                         n_open = sk.correct(S, Fl, K, tol, W, dims)
                     if it > used:
                         used = it
-                # the final value, the new derivative, the shift of the active samples
-                sk.finish(S, Fl, K, W, dims)
+                # the final value, the new derivative, the history renamed or shifted
+                every = n_rk + n_ham == n_live and W >= RENAME_LANES
+                if not every and rot != 0:  # the masked shift runs at rotation 0
+                    _unrotate(Zs, Fs, rot, n2, W)
+                    rot = 0
+                sk.finish(S, Fl, K, W, dims, rot, every)
+                if every:
+                    rot = (rot + 3) % 4
             if lin:
                 for o in range(r):
                     for l in range(W):
                         G0P[o, l] = G0E[o, l]
             # -- guard, window statistics, saturation (at the aerodynamic step)
             n_div = 1
-            if lanes:
-                n_div = end_of_tile_lanes(k, lo, nl, nmin, Z0, NS, E, smp, cpl, win, diverged)
+            Z0 = Zs[rot]
+            if by_lanes:
+                n_div = end_of_tile_lanes(k, lo, nw, nmin, Z0, NS, E, smp, cpl, win, diverged)
             else:
-                end_of_tile(k, lo, nl, Z0, smp, cpl, win, diverged)
+                end_of_tile(k, lo, nw, Z0, smp, cpl, win, diverged)
             # -- commit the new history entry (twice: the window stays contiguous; one
             # block: the product wrote it into the other buffer, which becomes HA)
             pos = (pos + 1) % n_blk
@@ -1059,23 +1104,19 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                     for j in range(pn):
                         H[l, a0 + j] = P[j, l]
                         H[l, a1 + j] = P[j, l]
-            for l in range(nl if n_div > 0 else 0):
+            for l in range(nw if n_div > 0 else 0):
                 if diverged[l]:  # clear the state and history of a sample that diverged
                     for i in range(n2):
-                        Z0[i, l] = 0.0
-                        Z1[i, l] = 0.0
-                        Z2[i, l] = 0.0
-                        Z3[i, l] = 0.0
-                        F0[i, l] = 0.0
-                        F1[i, l] = 0.0
-                        F2[i, l] = 0.0
+                        for j in range(4):  # every slot, whatever the rotation
+                            Zs[j][i, l] = 0.0
+                            Fs[j][i, l] = 0.0
                         PP[i, l] = 0.0
                         CP[i, l] = 0.0
                     for i in range(H.shape[1]):
                         H[l, i] = 0.0
                     for i in range(m4, y0 if n_blk == 1 else 0):  # its state (the input
                         HA[i * T + l] = 0.0  # is written from Z0 at the next step)
-        if lanes:
+        if by_lanes:
             window_out(lo, nl, E, win)
         for l in range(nl):
             win.passes[lo + l] += int(NP[l])

@@ -38,11 +38,14 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable
 
+import numba
 import numpy as np
 from numba.extending import overload
 
 from uq_deltawing.hamming import CORRECTOR, FINAL, MODIFIER, PREDICTOR
-from uq_deltawing.kernel_common import TILE
+from uq_deltawing.kernel_common import FASTMATH, TILE
+
+_FM = FASTMATH - {"reassoc"}  # as loop_kernel.LOOP_FASTMATH (no import cycle)
 
 #: Most modes the passes are generated for. The code grows as ``n^4`` (the cubic's
 #: ``n_mono x n`` terms, written out in each of the four passes) and so does its compile
@@ -57,10 +60,16 @@ MAX_MODES = 4
 #: array indexed with compile-time offsets, so the compiler can prove that the passes'
 #: loads and stores do not overlap (separate arrays would need a run-time overlap test per
 #: pair, too many for it to vectorize the loop) and needs no wrap-around test per index.
-STATE_ROWS = ("Z0", "Z1", "Z2", "Z3", "F0", "F1", "F2", "PP", "CP", "pz", "base", "zc", "zn",
+STATE_ROWS = ("Z0", "Z1", "Z2", "Z3", "F0", "F1", "F2", "F3", "PP", "CP", "pz", "base", "zc", "zn",
               "zs", "k1", "k2", "k3", "fk")  # fmt: skip
 MODE_ROWS = ("force", "force_old", "G0", "KL", "CL")
 SAMPLE_ROWS = ("HS", "GH", "GHU", "S2", "FS", "NP")
+#: The history's blocks, each four slots of ``S`` (``F3`` is a free slot: the scheme never
+#: reads the fourth derivative back). Logical ``Z{j}`` is slot ``(j + rot) % 4``, ``rot``
+#: the passes' run-time rotation: when every live sample takes a substep, :func:`finish`
+#: writes the new value into the slot of ``Z3`` (the new ``Z0``) and the loop sets ``rot``
+#: to ``(rot + 3) % 4``, which renames the history instead of copying it.
+HISTORY = ("Z", "F")
 #: Rows of the flag array ``Fl`` (booleans, TILE each).
 FLAG_ROWS = ("first", "ham", "act", "done")
 
@@ -100,6 +109,8 @@ class _Gen:
         self.pad = "        "
         self.lines: list[str] = []
         self.consts: set[int] = set()
+        self.rot = 0
+        self.variants: list[tuple[str, list[str]]] = []
 
     def k(self, j: int) -> str:
         """Constant ``K[j]``, read into a local before the loop over samples: loads of
@@ -108,7 +119,14 @@ class _Gen:
         return f"k{j}"
 
     def s(self, name: str, i: int = 0) -> str:
+        if name[0] in HISTORY and name[1:].isdigit():  # the slot of rotation self.rot
+            name = f"{name[0]}{(int(name[1:]) + self.rot) % 4}"
         return f"S[{(self.lay[name] + i) * TILE} + b]"
+
+    def variant(self, cond: str) -> None:
+        """Close the lines so far as the loop run when ``cond`` holds; start the next."""
+        self.variants.append((cond, self.lines))
+        self.lines = []
 
     def fl(self, name: str) -> str:
         return f"Fl[{FLAG_ROWS.index(name) * TILE} + b]"
@@ -155,11 +173,28 @@ class _Gen:
     def compile(
         self, name: str, args: str, head: tuple[str, ...] = (), tail: tuple[str, ...] = ()
     ) -> Callable:
+        """The function ``name(args)``: the loop over samples of :attr:`lines`, inlined in
+        the caller; with :meth:`variant`, one compiled function per variant (not inlined:
+        the caller runs one of them per call, and inlined, the copies' code slowed the
+        loop at a few lanes), called where its condition holds."""
         hoist = [f"    k{j} = K[{j}]" for j in sorted(self.consts)]
-        src = "\n".join(
-            [f"def {name}({args}):", *head, *hoist, "    for b in range(W):", *self.lines, *tail]
-        )
         ns: dict = {}
+        if self.variants:
+            body = []
+            for i, (cond, lines) in enumerate(self.variants):
+                loop = "\n".join([f"def v{i}(S, Fl, K, W):", *hoist, "    for b in range(W):",
+                                  *lines])  # fmt: skip
+                exec(compile(loop + "\n", f"<uq_deltawing.struct_kernel.{name}_{i}>", "exec"), ns)  # noqa: S102
+                ns[f"{name}_{i}"] = numba.njit(fastmath=_FM, error_model="numpy", _nrt=False)(
+                    ns.pop(f"v{i}")
+                )
+                body += [
+                    f"    {'if' if i == 0 else 'elif'} {cond}:",
+                    f"        {name}_{i}(S, Fl, K, W)",
+                ]
+        else:
+            body = [*hoist, "    for b in range(W):", *self.lines]
+        src = "\n".join([f"def {name}({args}):", *head, *body, *tail])
         exec(compile(src + "\n", f"<uq_deltawing.struct_kernel.{name}>", "exec"), ns)  # noqa: S102
         return ns[name]
 
@@ -169,10 +204,11 @@ def deriv(S, K, W, dims):  # noqa: ANN001
     raise NotImplementedError  # compiled only: the overload below
 
 
-def predict(S, Fl, K, W, dims):  # noqa: ANN001
+def predict(S, Fl, K, W, dims, rot):  # noqa: ANN001
     """Predictor ``pz``, the modifier (not at a sample's first Hamming step: ``first``),
     ``base`` (the corrector's known part), the forces at the modified value
-    (``force_old``) and the first corrector value ``zc``, for the samples 0..W-1."""
+    (``force_old``) and the first corrector value ``zc``, for the samples 0..W-1; the
+    history in the slots of rotation ``rot`` (:data:`HISTORY`)."""
     raise NotImplementedError
 
 
@@ -182,11 +218,15 @@ def correct(S, Fl, K, tol, W, dims):  # noqa: ANN001
     raise NotImplementedError
 
 
-def finish(S, Fl, K, W, dims):  # noqa: ANN001
+def finish(S, Fl, K, W, dims, rot, every):  # noqa: ANN001
     """Final value (Hamming samples, ``ham``; ``zn`` holds the RK4 value of the others),
-    its derivative and, for the active samples (``act``), the shift of the state and
-    derivative histories (``F3`` is never read by the scheme, so it is not kept); the
-    new value and derivative are written to ``Z0``, ``F0`` only (not ``zn``, ``fk``)."""
+    its derivative and the new history, in the slots of rotation ``rot``
+    (:data:`HISTORY`). ``every`` (each sample takes this substep or never steps again):
+    the value and derivative go to the slots of ``Z3`` and ``F3`` and the caller renames
+    (``rot = (rot + 3) % 4``); else (at rotation 0 only: :func:`unrotate` first), for the
+    active samples (``act``), the state and derivative histories shift by masked copies
+    (``F3`` is never read by the scheme, so it is not kept) and the new value and
+    derivative go to ``Z0``, ``F0``. Not to ``zn``, ``fk`` either way."""
     raise NotImplementedError
 
 
@@ -202,27 +242,29 @@ def _ol_deriv(S, K, W, dims):  # noqa: ANN001
 
 
 @overload(predict, inline="always")
-def _ol_predict(S, Fl, K, W, dims):  # noqa: ANN001
+def _ol_predict(S, Fl, K, W, dims, rot):  # noqa: ANN001
     g = _Gen(len(dims))
     n = g.n
-    g.sample()
-    g.add(f"hs = {g.s('HS')}", f"fb = {g.fl('first')}")
-    for i in range(2 * n):
-        g.add(
-            f"pv = {g.s('Z3', i)} + {PREDICTOR!r} * hs * "
-            f"(2.0 * {g.s('F0', i)} - {g.s('F1', i)} + 2.0 * {g.s('F2', i)})",
-            f"{g.s('pz', i)} = pv",
-            f"pp = {g.s('PP', i)}",
-            f"cp = {g.s('CP', i)}",
-            f"{g.z(i)} = pv if fb else pv - {MODIFIER!r} * (pp - cp)",
-            f"bs{i} = 0.125 * (9.0 * {g.s('Z0', i)} - {g.s('Z2', i)} + 3.0 * hs * "
-            f"(2.0 * {g.s('F0', i)} - {g.s('F1', i)}))",
-            f"{g.s('base', i)} = bs{i}",
-        )
-    g.deriv()
-    g.add(*(f"{g.s('force_old', o)} = g{o}" for o in range(n)))
-    g.add(*(f"{g.s('zc', i)} = bs{i} + {CORRECTOR!r} * hs * {g.f(i)}" for i in range(2 * n)))
-    return g.compile("predict_impl", "S, Fl, K, W, dims")
+    for g.rot in range(4):
+        g.sample()
+        g.add(f"hs = {g.s('HS')}", f"fb = {g.fl('first')}")
+        for i in range(2 * n):
+            g.add(
+                f"pv = {g.s('Z3', i)} + {PREDICTOR!r} * hs * "
+                f"(2.0 * {g.s('F0', i)} - {g.s('F1', i)} + 2.0 * {g.s('F2', i)})",
+                f"{g.s('pz', i)} = pv",
+                f"pp = {g.s('PP', i)}",
+                f"cp = {g.s('CP', i)}",
+                f"{g.z(i)} = pv if fb else pv - {MODIFIER!r} * (pp - cp)",
+                f"bs{i} = 0.125 * (9.0 * {g.s('Z0', i)} - {g.s('Z2', i)} + 3.0 * hs * "
+                f"(2.0 * {g.s('F0', i)} - {g.s('F1', i)}))",
+                f"{g.s('base', i)} = bs{i}",
+            )
+        g.deriv()
+        g.add(*(f"{g.s('force_old', o)} = g{o}" for o in range(n)))
+        g.add(*(f"{g.s('zc', i)} = bs{i} + {CORRECTOR!r} * hs * {g.f(i)}" for i in range(2 * n)))
+        g.variant(f"rot == {g.rot}" if g.rot < 3 else "True")
+    return g.compile("predict_impl", "S, Fl, K, W, dims, rot")
 
 
 @overload(correct, inline="always")
@@ -253,41 +295,51 @@ def _ol_correct(S, Fl, K, tol, W, dims):  # noqa: ANN001
 
 
 @overload(finish, inline="always")
-def _ol_finish(S, Fl, K, W, dims):  # noqa: ANN001
+def _ol_finish(S, Fl, K, W, dims, rot, every):  # noqa: ANN001
     g = _Gen(len(dims))
     n = g.n
-    g.sample()
-    g.add(f"hb = {g.fl('ham')}", f"ab = {g.fl('act')}")
-    for i in range(2 * n):  # every load unconditional (conditional ones stop vectorizing)
-        g.add(
-            f"c = {g.s('zc', i)}",
-            f"p = {g.s('pz', i)}",
-            f"r = {g.s('zn', i)}",
-            f"pp = {g.s('PP', i)}",
-            f"cp = {g.s('CP', i)}",
-            f"{g.z(i)} = c + {FINAL!r} * (p - c) if hb else r",
-            f"{g.s('PP', i)} = p if hb else pp",
-            f"{g.s('CP', i)} = c if hb else cp",
-        )
-    g.deriv()
-    # the shift in the same loop, from the registers: the new value and its derivative
-    # go to Z0 and F0 only (zn and fk are not read after the pass; as a
-    # second loop the 4n stores and reloads through zn, fk cost a third of the pass)
-    for i in range(2 * n):
-        g.add(
-            f"z0 = {g.s('Z0', i)}",
-            f"z1 = {g.s('Z1', i)}",
-            f"z2 = {g.s('Z2', i)}",
-            f"z3 = {g.s('Z3', i)}",
-            f"{g.s('Z3', i)} = z2 if ab else z3",
-            f"{g.s('Z2', i)} = z1 if ab else z2",
-            f"{g.s('Z1', i)} = z0 if ab else z1",
-            f"{g.s('Z0', i)} = {g.z(i)} if ab else z0",
-            f"f0 = {g.s('F0', i)}",
-            f"f1 = {g.s('F1', i)}",
-            f"f2 = {g.s('F2', i)}",
-            f"{g.s('F2', i)} = f1 if ab else f2",
-            f"{g.s('F1', i)} = f0 if ab else f1",
-            f"{g.s('F0', i)} = {g.f(i)} if ab else f0",
-        )
-    return g.compile("finish_impl", "S, Fl, K, W, dims")
+    for ev in (True, False):
+        for g.rot in range(4):  # one copy per rotation: the code grows, a step runs one
+            g.sample()
+            g.add(f"hb = {g.fl('ham')}")
+            if not ev:
+                g.add(f"ab = {g.fl('act')}")
+            for i in range(2 * n):  # every load unconditional (else not vectorized)
+                g.add(
+                    f"c = {g.s('zc', i)}",
+                    f"p = {g.s('pz', i)}",
+                    f"r = {g.s('zn', i)}",
+                    f"pp = {g.s('PP', i)}",
+                    f"cp = {g.s('CP', i)}",
+                    f"{g.z(i)} = c + {FINAL!r} * (p - c) if hb else r",
+                    f"{g.s('PP', i)} = p if hb else pp",
+                    f"{g.s('CP', i)} = c if hb else cp",
+                )
+            g.deriv()
+            # the shift in the same loop, from the registers: the new value and its
+            # derivative go to Z0 and F0 only (zn and fk are not read after the pass; as
+            # a second loop the 4n stores and reloads through zn, fk cost a third of it)
+            for i in range(2 * n):
+                if ev:  # into the free slots, which become Z0, F0 (the loop's rot)
+                    g.add(f"{g.s('Z3', i)} = {g.z(i)}", f"{g.s('F3', i)} = {g.f(i)}")
+                    continue
+                g.add(
+                    f"z0 = {g.s('Z0', i)}",
+                    f"z1 = {g.s('Z1', i)}",
+                    f"z2 = {g.s('Z2', i)}",
+                    f"z3 = {g.s('Z3', i)}",
+                    f"{g.s('Z3', i)} = z2 if ab else z3",
+                    f"{g.s('Z2', i)} = z1 if ab else z2",
+                    f"{g.s('Z1', i)} = z0 if ab else z1",
+                    f"{g.s('Z0', i)} = {g.z(i)} if ab else z0",
+                    f"f0 = {g.s('F0', i)}",
+                    f"f1 = {g.s('F1', i)}",
+                    f"f2 = {g.s('F2', i)}",
+                    f"{g.s('F2', i)} = f1 if ab else f2",
+                    f"{g.s('F1', i)} = f0 if ab else f1",
+                    f"{g.s('F0', i)} = {g.f(i)} if ab else f0",
+                )
+            g.variant(f"every and rot == {g.rot}" if ev else "True")
+            if not ev:  # the masked shift only at rotation 0 (the caller's unrotate)
+                break
+    return g.compile("finish_impl", "S, Fl, K, W, dims, rot, every")

@@ -7,7 +7,7 @@ import itertools
 import numba
 import numpy as np
 import pytest
-from uq_deltawing import loop_kernel
+from uq_deltawing import coupled, loop_kernel
 from uq_deltawing import struct_kernel as sk
 from uq_deltawing.kernel_common import TILE
 from uq_deltawing.model import DeltaWingModel
@@ -70,3 +70,37 @@ def test_kernel_versions_agree_to_round_off(monkeypatch):
     assert np.abs(a.final_state - b.final_state).max() <= 1e-10 * scale
     np.testing.assert_allclose(b.rms_tip, a.rms_tip, rtol=1e-10)
     assert np.abs(b.corrector_passes - a.corrector_passes).sum() <= 2
+
+
+def test_loop_renames_or_shifts_the_history_to_the_same_bits(monkeypatch):
+    """The loop of version 2 renames the structural history when every sample of a tile
+    of at least ``RENAME_LANES`` lanes takes the substep or never steps again, and
+    shifts it masked when not (mixed substep counts: the slots unrotated first) or at
+    fewer lanes: the scalar kernel's results to round-off, and each sample alone (two
+    lanes: always shifted) gives the bits it has in the batch of 40 (renamed where it
+    can), with samples that end early (fewer steps, lanes dropped) and that diverge."""
+    limit = 0.12  # |q|_inf: a few of the samples (the fastest) diverge
+    march = coupled.march
+    monkeypatch.setattr(coupled, "march", lambda *a, **k: march(*a, **k, divergence_limit=limit))
+    rng = np.random.default_rng(40)
+    n = 40
+    model = DeltaWingModel(sim_time=0.1, omega_dt_max=0.1, rms_fraction=0.5)
+    inputs = model.prepare_inputs(
+        {"thickness": rng.normal(0.0016, 8e-5, n), "velocity": rng.uniform(15.0, 40.0, n)}
+    )
+    got = model.march(inputs)
+    assert n >= loop_kernel.RENAME_LANES
+    assert len(set(got.substeps.tolist())) > 2 and len(set(got.n_steps.tolist())) > 2
+    failed = np.isnan(got.rms_tip)
+    assert 0 < failed.sum() < n // 2
+    ref = DeltaWingModel(sim_time=0.1, omega_dt_max=0.1, rms_fraction=0.5, kernel="scalar")
+    ref = ref.march(inputs)
+    assert np.array_equal(np.isnan(ref.rms_tip), failed)
+    np.testing.assert_allclose(got.rms_tip[~failed], ref.rms_tip[~failed], rtol=1e-10)
+    scale = np.abs(ref.final_state[~failed]).max()
+    np.testing.assert_allclose(got.final_state[~failed], ref.final_state[~failed],
+                               atol=1e-10 * scale)  # fmt: skip
+    for i in range(n):
+        alone = model.march({k: v[i : i + 1] for k, v in inputs.items()})
+        assert np.array_equal(alone.final_state[0], got.final_state[i], equal_nan=True), i
+        assert np.array_equal(alone.rms_tip[0], got.rms_tip[i], equal_nan=True), i
