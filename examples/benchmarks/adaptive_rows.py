@@ -40,18 +40,23 @@ VERSION_SPACE_ROWS = [
 INTERVAL_PARAMS: dict = {}
 
 
-def parse_interval(pairs: list[str]) -> dict:
+def _parse_pairs(pairs: list[str], into: dict) -> dict:
     """``["extrapolation_bound=true"]`` -> ``{"extrapolation_bound": True}`` (JSON values,
-    else the string), stored in :data:`INTERVAL_PARAMS`."""
+    else the string), stored in ``into``."""
     import json
 
     for pair in pairs:
         key, _, value = pair.partition("=")
         try:
-            INTERVAL_PARAMS[key] = json.loads(value)
+            into[key] = json.loads(value)
         except json.JSONDecodeError:
-            INTERVAL_PARAMS[key] = value
-    return INTERVAL_PARAMS
+            into[key] = value
+    return into
+
+
+def parse_interval(pairs: list[str]) -> dict:
+    """``--interval`` pairs, stored in :data:`INTERVAL_PARAMS`."""
+    return _parse_pairs(pairs, INTERVAL_PARAMS)
 
 
 def for_interval(surrogate):
@@ -59,6 +64,49 @@ def for_interval(surrogate):
     if INTERVAL_PARAMS:
         surrogate.set_params(**INTERVAL_PARAMS)
     return surrogate
+
+
+#: ``--refit KEY=VALUE``: surrogate parameters that replace the row's own for the final
+#: fit (and its interval) only. The row's final designs are read from ``--cache`` as they
+#: are (found by the row's own label and parameters) and never chosen again, so one
+#: row's designs can be refitted with, e.g., another ``region2_model``.
+REFIT_PARAMS: dict = {}
+
+
+def parse_refit(pairs: list[str], cache: str | None) -> dict:
+    """``--refit`` pairs, stored in :data:`REFIT_PARAMS`; refused without ``--cache``."""
+    if pairs and not cache:
+        refuse("--refit needs --cache DIR: the designs refitted are the cached ones")
+    return _parse_pairs(pairs, REFIT_PARAMS)
+
+
+def refit_params(params: dict) -> dict:
+    """The parameters of the final fit: the row's ``params`` updated by ``--refit``."""
+    return params | REFIT_PARAMS
+
+
+def refit_label(label: str) -> str:
+    """The row's label, marked as a refit of its cached designs when ``--refit`` is set."""
+    if not REFIT_PARAMS:
+        return label
+    return label + " refit with " + ", ".join(f"{k}={v}" for k, v in REFIT_PARAMS.items())
+
+
+def check_refit(cached: bool, what: str) -> None:
+    """Refuse (one line, exit 2) a ``--refit`` of a design that is not in the cache."""
+    if REFIT_PARAMS and not cached:
+        refuse(
+            f"--refit: {what} is not in --cache; run the row once with --cache and "
+            "without --refit to keep its designs (no fresh design is chosen in a refit)"
+        )
+
+
+def refuse(message: str) -> None:
+    """Print ``message`` on one line to stderr and exit with status 2."""
+    import sys
+
+    print(f"error: {message}", file=sys.stderr)
+    raise SystemExit(2)
 
 
 #: The best 2-D row (fill first, branch level) with the single-index region-2 model:

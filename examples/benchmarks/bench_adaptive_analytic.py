@@ -21,10 +21,14 @@ and mean width of the surrogate's 95% interval (``statistic_intervals``) for P_e
 
 Run:  python examples/benchmarks/bench_adaptive_analytic.py [--designs 20] [--mc 40000]
       [--models subcritical-onset ...] [--methods LABEL-SUBSTRING ...] [--cache DIR]
-      [--only LHS|adaptive] [--gp-loo closed-form|refit]
+      [--only LHS|adaptive] [--gp-loo closed-form|refit] [--refit KEY=VALUE ...]
 
 ``--cache DIR`` keeps each final design (X, y) in ``DIR`` and reuses it on the next run:
 valid only while ``suggest`` is unchanged (use it to remeasure ``statistic_intervals``).
+``--refit KEY=VALUE ...`` (with ``--cache``) takes the row's cached final designs as they
+are and does the final fit and interval with the row's parameters updated (e.g.
+``region2_model=auto-index``): one row's designs refitted with another model; the rows
+printed say "refit with ...", and a design not in the cache is refused (exit 2).
 """
 
 from __future__ import annotations
@@ -35,7 +39,17 @@ import time
 import warnings
 
 import numpy as np
-from adaptive_rows import INDEX_ROWS, VERSION_SPACE_ROWS, for_interval, parse_interval
+from adaptive_rows import (
+    INDEX_ROWS,
+    REFIT_PARAMS,
+    VERSION_SPACE_ROWS,
+    check_refit,
+    for_interval,
+    parse_interval,
+    parse_refit,
+    refit_label,
+    refit_params,
+)
 from scipy import stats
 from scipy.stats import qmc
 from uq_surrogates import regions
@@ -343,6 +357,7 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, c
             adaptive = None  # the design is known
         except OSError:
             pass
+    check_refit(adaptive is not True, f"the adaptive design of {model.name}, seed {seed}")
     if adaptive is None:
         pass
     elif adaptive:
@@ -358,6 +373,8 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, c
     else:
         X = lhs(d, budget, seed)
         y = full(X)
+    if REFIT_PARAMS:  # --refit: the final fit with the row's parameters updated
+        s = uqcore.load_surrogate(surrogate, **refit_params(params))
     for_interval(s.fit(X, y))
     intervals = s.statistic_intervals(X, y, X_mc, levels)
     if PER_DESIGN:
@@ -390,8 +407,15 @@ def main() -> None:
         default=[],
         help="KEY=VALUE: surrogate parameters for the interval only, set after the fit",
     )
+    ap.add_argument(
+        "--refit",
+        nargs="*",
+        default=[],
+        help="KEY=VALUE: the row's cached final designs refitted with its parameters updated",
+    )
     args = ap.parse_args()
     parse_interval(args.interval)
+    parse_refit(args.refit, args.cache)
     global PER_DESIGN
     PER_DESIGN = args.per_design
     INITIAL.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
@@ -447,7 +471,7 @@ def main() -> None:
                         )
                 dt = (time.perf_counter() - t0) / args.designs
                 print(
-                    f"| {name} ({budget}) | {label} | {'adaptive' if adaptive else 'LHS'} | "
+                    f"| {name} ({budget}) | {refit_label(label)} | {'adaptive' if adaptive else 'LHS'} | "
                     f"{np.median(errors):.4f} | {np.quantile(errors, 0.9):.4f} | "
                     f"{np.mean(covered):.2f} | {np.mean(widths):.3f} | {dt:.1f} |",
                     flush=True,

@@ -12,10 +12,14 @@ coverage and mean width of the 95% interval of ``statistic_intervals``.
 
 Run:  python examples/benchmarks/bench_adaptive_bend.py [--cases 4] [--designs 20]
       [--mc 20000] [--seed 11] [--methods LABEL-SUBSTRING ...] [--only LHS|adaptive]
-      [--per-case] [--per-design] [--cache DIR]
+      [--per-case] [--per-design] [--cache DIR] [--refit KEY=VALUE ...]
 
 ``--cache DIR`` keeps each final adaptive design (X, y) in ``DIR`` and reuses it on the
 next run: valid only while ``suggest`` is unchanged (use it to take designs apart).
+``--refit KEY=VALUE ...`` (with ``--cache``) takes the row's cached final designs as they
+are and does the final fit and interval with the row's parameters updated (e.g.
+``region2_model=auto-index``): one row's designs refitted with another model; the rows
+printed say "refit with ...", and a design not in the cache is refused (exit 2).
 """
 
 from __future__ import annotations
@@ -27,7 +31,17 @@ import time
 import warnings
 
 import numpy as np
-from adaptive_rows import INDEX_ROWS, VERSION_SPACE_ROWS, for_interval, parse_interval
+from adaptive_rows import (
+    INDEX_ROWS,
+    REFIT_PARAMS,
+    VERSION_SPACE_ROWS,
+    check_refit,
+    for_interval,
+    parse_interval,
+    parse_refit,
+    refit_label,
+    refit_params,
+)
 from scipy import stats
 from scipy.stats import qmc
 from uq_surrogates.regions import adaptive_initial_size
@@ -137,7 +151,12 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive, exact=None)
         key = repr((sorted(case["params"].items()), case["sigma"], levels, surrogate))
         key += repr((sorted(params.items()), seed, len(X_mc), n0, BUDGET[d]))
         path = os.path.join(CACHE, hashlib.sha1(key.encode()).hexdigest()[:16] + ".npz")
-    if path is not None and os.path.exists(path):
+    cached = path is not None and os.path.exists(path)
+    check_refit(
+        cached or not adaptive,
+        f"the adaptive design of {surrogate} {params}, seed {seed}, sigma {case['sigma']:.3f}",
+    )
+    if cached:
         saved = np.load(path)
         X, y = saved["X"], saved["y"]
     else:
@@ -149,6 +168,8 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive, exact=None)
             y = np.concatenate([y, full(X_mc[idx])])
         if path is not None:
             np.savez(path, X=X, y=y)
+    if REFIT_PARAMS:  # --refit: the final fit with the row's parameters updated
+        s = uqcore.load_surrogate(surrogate, **refit_params(params))
     for_interval(s.fit(X, y))
     report = s.statistic_intervals(X, y, X_mc, levels)
     if PER_DESIGN:
@@ -195,8 +216,15 @@ def main() -> None:
         default=[],
         help="KEY=VALUE: surrogate parameters for the interval only, set after the fit",
     )
+    ap.add_argument(
+        "--refit",
+        nargs="*",
+        default=[],
+        help="KEY=VALUE: the row's cached final designs refitted with its parameters updated",
+    )
     args = ap.parse_args()
     parse_interval(args.interval)
+    parse_refit(args.refit, args.cache)
     global PER_DESIGN, CACHE
     PER_DESIGN = args.per_design
     if args.cache:
@@ -233,6 +261,7 @@ def main() -> None:
                 continue
             if args.exclude and any(m in label for m in args.exclude):
                 continue
+            shown = refit_label(label)  # the output says it is a refit
             for adaptive in (False, True):
                 kind = "adaptive" if adaptive else "LHS"
                 if args.only and args.only != kind:
@@ -266,7 +295,7 @@ def main() -> None:
                             print(flush=True)
                     if args.per_case:
                         print(
-                            f"|   case {j} | {label} | {kind} | {np.median(e_case):.4f} | "
+                            f"|   case {j} | {shown} | {kind} | {np.median(e_case):.4f} | "
                             f"{np.quantile(e_case, 0.9):.4f} | {np.mean(c_case):.2f} | "
                             f"{np.mean(w_case):.3f} | |",
                             flush=True,
@@ -276,7 +305,7 @@ def main() -> None:
                     widths += w_case
                 n = sum(c["d"] == d for c in cases) * args.designs
                 print(
-                    f"| {d} ({BUDGET[d]}) | {label} | {kind} | {np.median(errors):.4f} | "
+                    f"| {d} ({BUDGET[d]}) | {shown} | {kind} | {np.median(errors):.4f} | "
                     f"{np.quantile(errors, 0.9):.4f} | {np.mean(covered):.2f} | "
                     f"{np.mean(widths):.3f} | {(time.perf_counter() - t0) / n:.1f} |",
                     flush=True,

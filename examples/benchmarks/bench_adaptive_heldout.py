@@ -43,7 +43,12 @@ and with ``--per-case`` one row per case.
 Run:  python examples/benchmarks/bench_adaptive_heldout.py [--cases 8] [--designs 8]
       [--mc 20000] [--seed 2026] [--per-case] [--methods LABEL-SUBSTRING ...]
       [--only LHS|adaptive] [--dims 1 2 4] [--seed-4d 2028] [--per-design] [--cache DIR]
-      [--case-ids 4d-8 4d-9 ...]
+      [--case-ids 4d-8 4d-9 ...] [--refit KEY=VALUE ...]
+
+``--refit KEY=VALUE ...`` (with ``--cache``) takes the row's cached final designs as they
+are and does the final fit and interval with the row's parameters updated (e.g.
+``region2_model=auto-index``): one row's designs refitted with another model; the rows
+printed say "refit with ...", and a design not in the cache is refused (exit 2).
 """
 
 from __future__ import annotations
@@ -56,7 +61,17 @@ import warnings
 from typing import Any
 
 import numpy as np
-from adaptive_rows import INDEX_ROWS, VERSION_SPACE_ROWS, for_interval, parse_interval
+from adaptive_rows import (
+    INDEX_ROWS,
+    REFIT_PARAMS,
+    VERSION_SPACE_ROWS,
+    check_refit,
+    for_interval,
+    parse_interval,
+    parse_refit,
+    refit_label,
+    refit_params,
+)
 from bench_adaptive_analytic import CASES as ANALYTIC
 from scipy import stats
 from scipy.optimize import brentq
@@ -239,6 +254,8 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive, saved=None)
         idx = s.suggest(X, y, X_mc, 1, levels=levels)
         X = np.vstack([X, X_mc[idx]])
         y = np.concatenate([y, full(X_mc[idx])])
+    if REFIT_PARAMS:  # --refit: the final fit with the row's parameters updated
+        s = uqcore.load_surrogate(surrogate, **refit_params(params))
     for_interval(s.fit(X, y))
     report = s.statistic_intervals(X, y, X_mc, levels)
     return [(e["estimate"], e["interval"]) for e in report["exceedance"]], X, y, s
@@ -298,8 +315,15 @@ def main() -> None:
         default=[],
         help="KEY=VALUE: surrogate parameters for the interval only, set after the fit",
     )
+    ap.add_argument(
+        "--refit",
+        nargs="*",
+        default=[],
+        help="KEY=VALUE: the row's cached final designs refitted with its parameters updated",
+    )
     args = ap.parse_args()
     parse_interval(args.interval)
+    parse_refit(args.refit, args.cache)
     OVERRIDE.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     INITIAL.update(OVERRIDE)
     warnings.simplefilter("ignore")
@@ -342,6 +366,7 @@ def main() -> None:
         for label, surrogate, params in METHODS[d]:
             if args.methods and not any(m in label for m in args.methods):
                 continue
+            shown = refit_label(label)  # the output says it is a refit
             for adaptive in (False, True):
                 if args.only and args.only != ("adaptive" if adaptive else "LHS"):
                     continue
@@ -364,6 +389,10 @@ def main() -> None:
                         if args.cache and os.path.exists(path):
                             with np.load(path) as f:
                                 saved = (f["X"], f["y"])
+                        check_refit(
+                            saved is not None or not adaptive,
+                            f"the {kind} design of {label!r}, case {case['id']}, seed {seed}",
+                        )
                         results, X, y, s = run_design(
                             model, case, surrogate, params, seed, X_mc, adaptive, saved
                         )
@@ -377,7 +406,7 @@ def main() -> None:
                         if args.per_design:
                             n0 = initial_runs(d, params, adaptive)
                             print(
-                                f"  {label} {kind} case {case['id']} seed {seed}: errors "
+                                f"  {shown} {kind} case {case['id']} seed {seed}: errors "
                                 + " ".join(f"{e:.4f}" for e in e_case[-len(results) :])
                                 + " covered "
                                 + " ".join(str(bool(c)) for c in c_case[-len(results) :])
@@ -393,7 +422,7 @@ def main() -> None:
                     e_case, c_case, w_case = per[case["id"]]
                     if args.per_case:
                         print(
-                            f"| {d} ({BUDGET[d]}) | {label} | {kind} | {np.median(e_case):.4f} | "
+                            f"| {d} ({BUDGET[d]}) | {shown} | {kind} | {np.median(e_case):.4f} | "
                             f"{np.quantile(e_case, 0.9):.4f} | {np.mean(c_case):.2f} | "
                             f"{np.mean(w_case):.3f} | {case['id']} |",
                             flush=True,
@@ -403,7 +432,7 @@ def main() -> None:
                     widths += w_case
                 n = len(dim_cases) * args.designs
                 print(
-                    f"| {d} ({BUDGET[d]}) | {label} | {kind} | "
+                    f"| {d} ({BUDGET[d]}) | {shown} | {kind} | "
                     f"{np.median(errors):.4f} | {np.quantile(errors, 0.9):.4f} | "
                     f"{np.mean(covered):.2f} | {np.mean(widths):.3f} | "
                     f"{(time.perf_counter() - t0) / n:.1f} |",
