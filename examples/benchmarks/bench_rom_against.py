@@ -36,8 +36,8 @@ BATCHES = (1, 64, 500, 5000)
 FLOP_BOUND_NS = 62.5
 
 
-def child() -> None:
-    """Time v2/rom with the uq_deltawing on sys.path; print one JSON line."""
+def child(batches: tuple[int, ...] = BATCHES) -> None:
+    """Time v2/rom with the uq_deltawing on sys.path at ``batches``; print one JSON line."""
     sys.path.insert(0, str(Path(__file__).parent))
     import numpy as np
     from bench_march import cpu_cost, per_step
@@ -54,7 +54,7 @@ def child() -> None:
     res = rom.march(check)
     digest = hashlib.sha256(res.rms_tip.tobytes() + res.final_state.tobytes()).hexdigest()
     out: dict = {"digest": digest[:16]}
-    for b in BATCHES:
+    for b in batches:
         reps = 6 if b == 1 else 4 if b <= 64 else 3 if b <= 500 else 2
         c, res = cpu_cost(rom, "compiled", b, reps, seed=b)
         out[f"{b} ns"] = c / per_step(res)[0] * 1e9
@@ -70,11 +70,11 @@ def tree(rev: str, dest: Path) -> Path:
     return Path(rev).resolve() if Path(rev).is_dir() else export(rev, dest)
 
 
-def run_child(plugins: Path) -> dict:
+def run_child(plugins: Path, batches: str = "") -> dict:
     env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{plugins}",
                UQCORE_DELTAWING_THREADS="1")  # fmt: skip
-    got = subprocess.run([sys.executable, __file__, "--child"], env=env, capture_output=True,
-                         text=True, check=True)  # fmt: skip
+    args = [sys.executable, __file__, "--child"] + (["--batches", batches] if batches else [])
+    got = subprocess.run(args, env=env, capture_output=True, text=True, check=True)
     return json.loads(got.stdout.strip().splitlines()[-1])
 
 
@@ -83,22 +83,24 @@ def main() -> None:
     ap.add_argument("--against", default="HEAD", help="the commit (or plugins folder) of 'before'")
     ap.add_argument("--after", default="", help="the same of 'after' (the working tree)")
     ap.add_argument("--procs", type=int, default=4, help="child processes per side")
+    ap.add_argument("--batches", default="", help="comma-separated batches (default 1,64,500,5000)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    batches = tuple(int(b) for b in args.batches.split(",")) if args.batches else BATCHES
     if args.child:
-        child()
+        child(batches)
         return
     print(f"load average at start: {os.getloadavg()}", flush=True)
     with tempfile.TemporaryDirectory() as tmp:
         trees = {"before": tree(args.against, Path(tmp) / "before"),
                  "after": tree(args.after, Path(tmp) / "after") if args.after else ROOT / "plugins"}  # fmt: skip
         for plugins in trees.values():  # compile each tree once (numba's cache), untimed
-            run_child(plugins)
+            run_child(plugins, args.batches)
         runs: dict[str, list[dict]] = {"before": [], "after": []}
         names = list(trees)
         for i in range(args.procs):
             for name in names if i % 2 == 0 else names[::-1]:
-                runs[name].append(run_child(trees[name]))
+                runs[name].append(run_child(trees[name], args.batches))
                 print(name, json.dumps(runs[name][-1]), flush=True)
     loads = [r["load"] for side in runs.values() for r in side]
     print(f"\nv2/rom 24, before = {args.against}, after = {args.after or 'the working tree'}; "
@@ -106,14 +108,18 @@ def main() -> None:
           f"{min(loads):.1f}-{max(loads):.1f}; flop bound {FLOP_BOUND_NS} ns\n")  # fmt: skip
     print("| batch | before: best, median (ns / sample-step) | after: best, median "
           "| before / after (best) | after / flop bound (best) |\n|---|---|---|---|---|")  # fmt: skip
-    for b in BATCHES:
+    for b in batches:
         key = f"{b} ns"
         bb, aa = ([r[key] for r in runs[s]] for s in ("before", "after"))
         print(f"| {b} | {min(bb):.1f}, {statistics.median(bb):.1f} | {min(aa):.1f}, "
               f"{statistics.median(aa):.1f} | {min(bb) / min(aa):.3f} | "
               f"{min(aa) / FLOP_BOUND_NS:.2f} |")  # fmt: skip
-    bb, aa = ([r["1 ms"] for r in runs[s]] for s in ("before", "after"))
-    print(f"\nbatch 1, ms / realization: before {min(bb):.3f}, after {min(aa):.3f}")
+    if 1 in batches:
+        bb, aa = ([r["1 ms"] for r in runs[s]] for s in ("before", "after"))
+        print(
+            f"\nbatch 1, ms / realization: before {min(bb):.3f}, after {min(aa):.3f}; "
+            f"medians {statistics.median(bb):.3f}, {statistics.median(aa):.3f}"
+        )
     dig = {s: {r["digest"] for r in runs[s]} for s in runs}
     same = len(dig["before"]) == 1 and dig["before"] == dig["after"]
     print(f"150 samples at 23-45 m/s, rms_tip and final states: "
