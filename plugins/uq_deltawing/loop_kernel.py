@@ -886,13 +886,12 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
     return _march2(
         MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, rows2, rows1, flags,
         NS, diverged, dims, stats, G0P, G0E, lanes,
-        True if np.count_nonzero(smp.n_steps[: z_init.shape[1]]) >= RENAME_LANES else None,
     )  # fmt: skip
 
 
 @numba.njit(cache=True, fastmath=LOOP_FASTMATH, nogil=True, error_model="numpy", _nrt=False)
 def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, rows2, rows1,
-            flags, NS, diverged, dims, stats, G0P, G0E, lanes, wide):  # fmt: skip
+            flags, NS, diverged, dims, stats, G0P, G0E, lanes):  # fmt: skip
     """:func:`_march` with the substep of :mod:`uq_deltawing.struct_kernel`: ``S``, ``Fl``
     the tile state and flags, ``rows2``, ``rows1``, ``flags`` views of their blocks, ``K``
     the derivative's constants; the same steps, masks and formulas in the same order.
@@ -910,11 +909,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
     again (the lanes that do not step then are failed or past their last step, whose
     results are written): the rotation ``rot`` of
     :data:`uq_deltawing.struct_kernel.HISTORY`'s slots, ``Z0`` the view ``Zs[rot]``;
-    else shifted by masked copies. The same values either way. Both only with ``wide``
-    ``True``; ``None`` (a chunk of fewer than :data:`RENAME_LANES` real samples) compiles a
-    second specialization without either (the rotation 0 and the lane count constant in
-    the step loop): at one sample the run-time rotation and lane count cost some 10 %
-    (docs/performance.md)."""
+    else shifted by masked copies. The same values either way."""
     alpha = cpl.alpha
     tol, max_sub = cpl.tol, cpl.max_sub
     nsub, hs, h, hU, g = smp.nsub, smp.hs, smp.h, smp.hU, smp.g
@@ -997,8 +992,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
             if smax == 0:  # every sample of the tile has failed or settled
                 break
             # the lanes past the last live one are done for good: dropped (as _march)
-            if wide is not None:
-                W = last + (last & 1)
+            W = last + (last & 1)
             nw = min(nl, W)
             Z0 = Zs[rot]
             # -- aerodynamics: the input u_k of step k, then one product gives the new
@@ -1080,9 +1074,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                     if it > used:
                         used = it
                 # the final value, the new derivative, the history renamed or shifted
-                every = False
-                if wide is not None:
-                    every = n_rk + n_ham == n_live and W >= RENAME_LANES
+                every = n_rk + n_ham == n_live and W >= RENAME_LANES
                 if not every and rot != 0:  # the masked shift runs at rotation 0
                     _unrotate(Zs, Fs, rot, n2, W)
                     rot = 0

@@ -77,8 +77,7 @@ def test_loop_renames_or_shifts_the_history_to_the_same_bits(monkeypatch):
     of at least ``RENAME_LANES`` lanes takes the substep or never steps again, and
     shifts it masked when not (mixed substep counts: the slots unrotated first) or at
     fewer lanes: the scalar kernel's results to round-off, and each sample alone (two
-    lanes: always shifted, by the specialization compiled without the rotation and the
-    lane drop, ``wide=None``) gives the bits it has in the batch of 40 (renamed where it
+    lanes: always shifted) gives the bits it has in the batch of 40 (renamed where it
     can), with samples that end early (fewer steps, lanes dropped) and that diverge."""
     limit = 0.12  # |q|_inf: a few of the samples (the fastest) diverge
     march = coupled.march
@@ -105,5 +104,3 @@ def test_loop_renames_or_shifts_the_history_to_the_same_bits(monkeypatch):
         alone = model.march({k: v[i : i + 1] for k, v in inputs.items()})
         assert np.array_equal(alone.final_state[0], got.final_state[i], equal_nan=True), i
         assert np.array_equal(alone.rms_tip[0], got.rms_tip[i], equal_nan=True), i
-    # both specializations ran: the batch the wide one, each sample alone the narrow one
-    assert {str(sig[-1]) for sig in loop_kernel._march2.signatures} >= {"bool", "none"}
