@@ -823,20 +823,35 @@ class TwoRegionSurrogate(Surrogate):
         for k, model in self._leave_one_out_models(X, y):
             replicates[k].append(model.predict(C))
         regional = self._regional_training(X, y)
-        spread = []
-        for k in (0, 1):
-            sd = np.zeros(len(C))
-            if self._has_posterior(k):
-                spread.append(self._posterior_sd(k, C))
-                continue
-            if len(replicates[k]) > 1:
-                sd = np.sqrt(jackknife_variance(np.array(replicates[k])))
-            if len(regional[k][1]) <= self.models_[k].n_coefficients(X.shape[1]) + 1:
-                lower = self._lower_degree_prediction(X, y, k, C)
-                if lower is not None:
-                    sd = np.maximum(sd, np.abs(f[k] - lower))
-            spread.append(sd)
+        spread = [
+            self._region_spread(k, X, y, C, f[k], replicates[k], len(regional[k][1]))
+            for k in (0, 1)
+        ]
         return f, spread
+
+    def _region_spread(
+        self,
+        k: int,
+        X: NDArray[np.float64],
+        y: NDArray[np.float64],
+        C: NDArray[np.float64],
+        f_k: NDArray[np.float64],
+        refits: list[NDArray[np.float64]],
+        n_points: int,
+    ) -> NDArray[np.float64]:
+        """Region ``k``'s spread at ``C`` (:meth:`_regional_spread`), from its fit's
+        predictions ``f_k`` there, its leave-one-out refits' predictions ``refits`` and
+        its ``n_points`` training points."""
+        if self._has_posterior(k):
+            return self._posterior_sd(k, C)
+        sd = np.zeros(len(C))
+        if len(refits) > 1:
+            sd = np.sqrt(jackknife_variance(np.array(refits)))
+        if n_points <= self.models_[k].n_coefficients(X.shape[1]) + 1:
+            lower = self._lower_degree_prediction(X, y, k, C)
+            if lower is not None:
+                sd = np.maximum(sd, np.abs(f_k - lower))
+        return sd
 
     def _misclassification(
         self,
@@ -1036,6 +1051,7 @@ class TwoRegionSurrogate(Surrogate):
         f: list[NDArray[np.float64]],
         levels: list[float],
         z: float,
+        refits: list[NDArray[np.float64]],
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """The region-2 fit's prediction band at the levels it extrapolates to.
 
@@ -1046,8 +1062,9 @@ class TwoRegionSurrogate(Surrogate):
         range, ``s_2`` its pointwise spread (:meth:`_regional_spread`: the jackknife sd of
         its leave-one-out refits, at least the gap to the fit of one degree lower where it
         nearly interpolates, a Gaussian process's posterior sd, scaled by
-        :meth:`_posterior_calibration`). Returns those rows (the estimate's values at the
-        other statistics) and which levels are open.
+        :meth:`_posterior_calibration`); ``refits``: region 2's leave-one-out refits'
+        predictions at ``X_mc``, which the interval has made already. Returns those rows
+        (the estimate's values at the other statistics) and which levels are open.
         """
         from uqcore import surrogate_error as se
 
@@ -1055,8 +1072,9 @@ class TwoRegionSurrogate(Surrogate):
         open_levels = np.array([not (y2 > L).any() for L in levels], dtype=bool)
         if not open_levels.any():
             return np.empty((0, 2 + len(levels))), open_levels
-        _, spread = self._regional_spread(X, y, X_mc)
-        s2 = spread[1] * self._posterior_calibration(1)
+        n2 = len(self._regional_training(X, y)[1][1])
+        s2 = self._region_spread(1, X, y, X_mc, f[1], refits, n2)
+        s2 = s2 * self._posterior_calibration(1)
         fitted = np.where(s > 0, f[1], f[0])
         keep = np.concatenate([[True, True], ~open_levels])
         rows = []
@@ -1108,10 +1126,14 @@ class TwoRegionSurrogate(Surrogate):
                 for t in np.linspace(lo, hi, 21)
             ]
         )
+        extrapolate = bool(getattr(self, "extrapolation_band", False))
         replicates: dict[int, list] = {0: [], 1: []}
+        region2_refits = []  # their predictions, for the extrapolation band
         for k, model in self._leave_one_out_models(X, y):
             g = list(f)
             g[k] = model.predict(X_mc)
+            if extrapolate and k == 1:
+                region2_refits.append(g[k])
             replicates[k].append(se.statistics_vector(np.where(s > 0, g[1], g[0]), levels))
         # the boundary's direction and shape: where a committee of bootstrap classifiers
         # is not unanimous (with the fitted boundary) the region may go either way
@@ -1140,8 +1162,10 @@ class TwoRegionSurrogate(Surrogate):
                     g[k] = f[k] + sign * band
                     other = se.statistics_vector(np.where(s > 0, g[1], g[0]), levels)
                     moved = np.vstack([moved, other])
-        if bool(getattr(self, "extrapolation_band", False)):
-            rows, open_levels = self._extrapolation_rows(X, y, X_mc, s, f, levels, z)
+        if extrapolate:
+            rows, open_levels = self._extrapolation_rows(
+                X, y, X_mc, s, f, levels, z, region2_refits
+            )
             moved = np.vstack([moved, rows])
             if len(replicates[1]) > 1 and open_levels.any():
                 # there the band is region 2's jackknife, point by point: not counted twice
