@@ -101,6 +101,39 @@ def check_refit(cached: bool, what: str) -> None:
         )
 
 
+def add_replay_arguments(ap) -> None:
+    """The ``--interval`` and ``--refit`` options of the adaptive benchmarks, on ``ap``."""
+    ap.add_argument(
+        "--interval",
+        nargs="*",
+        default=[],
+        help="KEY=VALUE: surrogate parameters for the interval only, set after the fit",
+    )
+    ap.add_argument(
+        "--refit",
+        nargs="*",
+        default=[],
+        help="KEY=VALUE: the row's cached final designs refitted with its parameters updated",
+    )
+
+
+def parse_replay_arguments(args) -> None:
+    """Store the parsed ``--interval`` and ``--refit`` pairs (:func:`add_replay_arguments`)."""
+    parse_interval(args.interval)
+    parse_refit(args.refit, args.cache)
+
+
+def final_fit(surrogate, name: str, params: dict, X, y):
+    """The row's final fit to ``(X, y)``: ``surrogate`` (the loaded ``name`` with
+    ``params``), or with ``--refit`` a fresh one with the updated parameters; with the
+    ``--interval`` parameters set after the fit."""
+    import uqcore
+
+    if REFIT_PARAMS:
+        surrogate = uqcore.load_surrogate(name, **refit_params(params))
+    return for_interval(surrogate.fit(X, y))
+
+
 def refuse(message: str) -> None:
     """Print ``message`` on one line to stderr and exit with status 2."""
     import sys

@@ -41,14 +41,12 @@ import warnings
 import numpy as np
 from adaptive_rows import (
     INDEX_ROWS,
-    REFIT_PARAMS,
     VERSION_SPACE_ROWS,
+    add_replay_arguments,
     check_refit,
-    for_interval,
-    parse_interval,
-    parse_refit,
+    final_fit,
+    parse_replay_arguments,
     refit_label,
-    refit_params,
 )
 from scipy import stats
 from scipy.stats import qmc
@@ -373,9 +371,7 @@ def run_design(model, surrogate, params, budget, levels, seed, X_mc, adaptive, c
     else:
         X = lhs(d, budget, seed)
         y = full(X)
-    if REFIT_PARAMS:  # --refit: the final fit with the row's parameters updated
-        s = uqcore.load_surrogate(surrogate, **refit_params(params))
-    for_interval(s.fit(X, y))
+    s = final_fit(s, surrogate, params, X, y)
     intervals = s.statistic_intervals(X, y, X_mc, levels)
     if PER_DESIGN:
         n2 = int((y > s.threshold_).sum()) if hasattr(s, "threshold_") else -1
@@ -401,21 +397,9 @@ def main() -> None:
     ap.add_argument(
         "--per-design", action="store_true", help="each design's region-2 runs and errors"
     )
-    ap.add_argument(
-        "--interval",
-        nargs="*",
-        default=[],
-        help="KEY=VALUE: surrogate parameters for the interval only, set after the fit",
-    )
-    ap.add_argument(
-        "--refit",
-        nargs="*",
-        default=[],
-        help="KEY=VALUE: the row's cached final designs refitted with its parameters updated",
-    )
+    add_replay_arguments(ap)
     args = ap.parse_args()
-    parse_interval(args.interval)
-    parse_refit(args.refit, args.cache)
+    parse_replay_arguments(args)
     global PER_DESIGN
     PER_DESIGN = args.per_design
     INITIAL.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})

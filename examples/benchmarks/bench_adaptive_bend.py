@@ -33,14 +33,12 @@ import warnings
 import numpy as np
 from adaptive_rows import (
     INDEX_ROWS,
-    REFIT_PARAMS,
     VERSION_SPACE_ROWS,
+    add_replay_arguments,
     check_refit,
-    for_interval,
-    parse_interval,
-    parse_refit,
+    final_fit,
+    parse_replay_arguments,
     refit_label,
-    refit_params,
 )
 from scipy import stats
 from scipy.stats import qmc
@@ -168,9 +166,7 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive, exact=None)
             y = np.concatenate([y, full(X_mc[idx])])
         if path is not None:
             np.savez(path, X=X, y=y)
-    if REFIT_PARAMS:  # --refit: the final fit with the row's parameters updated
-        s = uqcore.load_surrogate(surrogate, **refit_params(params))
-    for_interval(s.fit(X, y))
+    s = final_fit(s, surrogate, params, X, y)
     report = s.statistic_intervals(X, y, X_mc, levels)
     if PER_DESIGN:
         n2 = int((y > s.threshold_).sum()) if hasattr(s, "threshold_") else -1
@@ -210,21 +206,9 @@ def main() -> None:
     )
     ap.add_argument("--initial", nargs="*", default=[], help="D=N: initial LHS size in D-D")
     ap.add_argument("--cache", default=None, help="directory of saved adaptive designs")
-    ap.add_argument(
-        "--interval",
-        nargs="*",
-        default=[],
-        help="KEY=VALUE: surrogate parameters for the interval only, set after the fit",
-    )
-    ap.add_argument(
-        "--refit",
-        nargs="*",
-        default=[],
-        help="KEY=VALUE: the row's cached final designs refitted with its parameters updated",
-    )
+    add_replay_arguments(ap)
     args = ap.parse_args()
-    parse_interval(args.interval)
-    parse_refit(args.refit, args.cache)
+    parse_replay_arguments(args)
     global PER_DESIGN, CACHE
     PER_DESIGN = args.per_design
     if args.cache:

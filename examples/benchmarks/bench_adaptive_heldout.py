@@ -63,14 +63,12 @@ from typing import Any
 import numpy as np
 from adaptive_rows import (
     INDEX_ROWS,
-    REFIT_PARAMS,
     VERSION_SPACE_ROWS,
+    add_replay_arguments,
     check_refit,
-    for_interval,
-    parse_interval,
-    parse_refit,
+    final_fit,
+    parse_replay_arguments,
     refit_label,
-    refit_params,
 )
 from bench_adaptive_analytic import CASES as ANALYTIC
 from scipy import stats
@@ -254,9 +252,7 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive, saved=None)
         idx = s.suggest(X, y, X_mc, 1, levels=levels)
         X = np.vstack([X, X_mc[idx]])
         y = np.concatenate([y, full(X_mc[idx])])
-    if REFIT_PARAMS:  # --refit: the final fit with the row's parameters updated
-        s = uqcore.load_surrogate(surrogate, **refit_params(params))
-    for_interval(s.fit(X, y))
+    s = final_fit(s, surrogate, params, X, y)
     report = s.statistic_intervals(X, y, X_mc, levels)
     return [(e["estimate"], e["interval"]) for e in report["exceedance"]], X, y, s
 
@@ -309,21 +305,9 @@ def main() -> None:
         default=None,
         help="directory of final designs (X, y): each kept there, reused (refitted) if there",
     )
-    ap.add_argument(
-        "--interval",
-        nargs="*",
-        default=[],
-        help="KEY=VALUE: surrogate parameters for the interval only, set after the fit",
-    )
-    ap.add_argument(
-        "--refit",
-        nargs="*",
-        default=[],
-        help="KEY=VALUE: the row's cached final designs refitted with its parameters updated",
-    )
+    add_replay_arguments(ap)
     args = ap.parse_args()
-    parse_interval(args.interval)
-    parse_refit(args.refit, args.cache)
+    parse_replay_arguments(args)
     OVERRIDE.update({int(k): int(v) for k, v in (a.split("=") for a in args.initial)})
     INITIAL.update(OVERRIDE)
     warnings.simplefilter("ignore")
