@@ -89,12 +89,18 @@ def export(rev: str, dest: Path) -> Path:
     return export_tree(rev, dest, "plugins") / "plugins"
 
 
-def run_child(plugins: Path, study: bool) -> dict[str, float]:
+def child_result(script: str, plugins: Path, extra: list[str]) -> dict:
+    """Run ``script --child *extra`` on one thread with ``plugins`` imported, and return
+    the JSON of its last line (the child's measurements)."""
     env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{plugins}",
                UQCORE_DELTAWING_THREADS="1")  # fmt: skip
-    args = [sys.executable, __file__, "--child"] + (["--study"] if study else [])
+    args = [sys.executable, script, "--child", *extra]
     got = subprocess.run(args, env=env, capture_output=True, text=True, check=True)
     return json.loads(got.stdout.strip().splitlines()[-1])
+
+
+def run_child(plugins: Path, study: bool) -> dict[str, float]:
+    return child_result(__file__, plugins, ["--study"] if study else [])
 
 
 def main() -> None:

@@ -23,12 +23,11 @@ import hashlib
 import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-from bench_end_of_step import ROOT, export
+from bench_end_of_step import ROOT, child_result, export
 
 BATCHES = (1, 64, 500, 5000)
 #: 2598 flops per sample-step at 41.6 GFLOP/s (docs/performance.md, "The paper-fidelity
@@ -71,11 +70,7 @@ def tree(rev: str, dest: Path) -> Path:
 
 
 def run_child(plugins: Path, batches: str = "") -> dict:
-    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{plugins}",
-               UQCORE_DELTAWING_THREADS="1")  # fmt: skip
-    args = [sys.executable, __file__, "--child"] + (["--batches", batches] if batches else [])
-    got = subprocess.run(args, env=env, capture_output=True, text=True, check=True)
-    return json.loads(got.stdout.strip().splitlines()[-1])
+    return child_result(__file__, plugins, ["--batches", batches] if batches else [])
 
 
 def main() -> None:
