@@ -154,3 +154,15 @@ INDEX_ROWS = [
     )
     for model in ("auto-index", "index")
 ]
+
+#: The best 2-D row (fill first, branch level) with a third of the suggested runs on the
+#: level contours (``level_share``: every third run of the design, AK-MCS's U on each
+#: level weighted by the input density; 1/3 fixed before any measurement, not tuned).
+LEVEL_SHARE = 1 / 3
+LEVEL_SHARE_ROWS = [
+    (
+        _LABEL + ", fill first, branch level, level share)",
+        "change-surface",
+        _VERSION_SPACE | {"fill_below": 1.0, "branch_level": True, "level_share": LEVEL_SHARE},
+    ),
+]

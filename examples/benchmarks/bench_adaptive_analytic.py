@@ -41,6 +41,8 @@ import warnings
 import numpy as np
 from adaptive_rows import (
     INDEX_ROWS,
+    LEVEL_SHARE,
+    LEVEL_SHARE_ROWS,
     VERSION_SPACE_ROWS,
     add_replay_arguments,
     check_refit,
@@ -92,6 +94,22 @@ ONSET_ROWS = [
             "acquisition": "exceedance",
             "bracket_budget": 0.01,
         },
+    ),
+    (
+        "two-region (midpoint, region 2 auto, exceedance, bracket 0.01, level share)",
+        "two-region-quadratic",
+        {
+            "boundary_estimate": "midpoint",
+            "region2_model": "auto",
+            "acquisition": "exceedance",
+            "bracket_budget": 0.01,
+            "level_share": LEVEL_SHARE,
+        },
+    ),
+    (
+        "two-region (anchored, region 2 gp, exceedance, level share)",
+        "two-region-quadratic",
+        {"region2_model": "gp", "acquisition": "exceedance", "level_share": LEVEL_SHARE},
     ),
     ("gp", "gp", {}),
 ]
@@ -213,6 +231,7 @@ CASES = {
             ),
             *VERSION_SPACE_ROWS,
             *INDEX_ROWS,
+            *LEVEL_SHARE_ROWS,
             ("gp", "gp", {}),
         ],
     ),
@@ -278,6 +297,11 @@ CASES = {
                 "change-surface (extrapolate, branch, region 2 auto, branch level)",
                 "change-surface",
                 _BRANCH_4D | {"branch_level": True},
+            ),
+            (
+                "change-surface (extrapolate, branch, region 2 auto, branch level, level share)",
+                "change-surface",
+                _BRANCH_4D | {"branch_level": True, "level_share": LEVEL_SHARE},
             ),
             (
                 "change-surface (extrapolate, branch, region 2 auto-index, branch level)",

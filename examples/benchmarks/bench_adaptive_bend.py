@@ -33,6 +33,7 @@ import warnings
 import numpy as np
 from adaptive_rows import (
     INDEX_ROWS,
+    LEVEL_SHARE_ROWS,
     VERSION_SPACE_ROWS,
     add_replay_arguments,
     check_refit,
@@ -115,6 +116,7 @@ METHODS = {
         ),
         *VERSION_SPACE_ROWS,
         *INDEX_ROWS,
+        *LEVEL_SHARE_ROWS,
         ("gp", "gp", {}),
     ],
 }
@@ -128,6 +130,14 @@ CACHE: str | None = None  # --cache DIR
 def lhs(d: int, n: int, seed: int, sigma: float) -> np.ndarray:
     """A Latin hypercube of ``n`` points mapped to N(1, sigma) inputs."""
     return 1.0 + sigma * stats.norm.ppf(qmc.LatinHypercube(d=d, seed=seed).random(n))
+
+
+def cache_path(cache: str, case, surrogate, params, seed, n_mc, n0) -> str:
+    """The ``--cache`` file of one adaptive design (``n_mc`` candidates, ``n0`` initial)."""
+    d = case["d"]
+    key = repr((sorted(case["params"].items()), case["sigma"], case["levels"], surrogate))
+    key += repr((sorted(params.items()), seed, n_mc, n0, BUDGET[d]))
+    return os.path.join(cache, hashlib.sha1(key.encode()).hexdigest()[:16] + ".npz")
 
 
 def run_design(model, case, surrogate, params, seed, X_mc, adaptive, exact=None):
@@ -146,9 +156,7 @@ def run_design(model, case, surrogate, params, seed, X_mc, adaptive, exact=None)
         n0 = adaptive_initial_size(d, BUDGET[d])  # it fits provisionally from d + 2 runs
     path = None
     if CACHE is not None and adaptive:
-        key = repr((sorted(case["params"].items()), case["sigma"], levels, surrogate))
-        key += repr((sorted(params.items()), seed, len(X_mc), n0, BUDGET[d]))
-        path = os.path.join(CACHE, hashlib.sha1(key.encode()).hexdigest()[:16] + ".npz")
+        path = cache_path(CACHE, case, surrogate, params, seed, len(X_mc), n0)
     cached = path is not None and os.path.exists(path)
     check_refit(
         cached or not adaptive,

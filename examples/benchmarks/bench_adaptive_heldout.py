@@ -63,6 +63,7 @@ from typing import Any
 import numpy as np
 from adaptive_rows import (
     INDEX_ROWS,
+    LEVEL_SHARE_ROWS,
     VERSION_SPACE_ROWS,
     add_replay_arguments,
     check_refit,
@@ -141,6 +142,7 @@ METHODS = {
         ),
         *VERSION_SPACE_ROWS,
         *INDEX_ROWS,
+        *LEVEL_SHARE_ROWS,
         ("gp", "gp", {}),
     ],
 }
@@ -153,6 +155,8 @@ ROWS_4D = (
     # the same two with the boundary as the region-2 fit's level set (branch_level)
     "change-surface (extrapolate, branch, region 2 auto, branch level)",
     "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed, branch level)",
+    # the level-set row with a third of the suggested runs on the level contours
+    "change-surface (extrapolate, branch, region 2 auto, branch level, level share)",
     # the level-set row with the single index offered to "auto"
     "change-surface (extrapolate, branch, region 2 auto-index, branch level)",
 )
@@ -232,6 +236,12 @@ def initial_runs(d: int, params: dict[str, Any], adaptive: bool) -> int:
     if params.get("acquisition") == "exceedance" and d not in OVERRIDE:
         return adaptive_initial_size(d, BUDGET[d])  # it fits provisionally from d + 2 runs
     return INITIAL[d]
+
+
+def cache_path(cache: str | None, label: str, kind: str, case, seed: int, n_mc: int) -> str:
+    """The ``--cache`` file of one design of the row ``label`` (``kind``: "adaptive")."""
+    tag = f"{label}|{kind}|{case['seed']}:{case['id']}|{seed}|{n_mc}"
+    return f"{cache}/{hashlib.sha1(tag.encode()).hexdigest()[:16]}.npz"
 
 
 def run_design(model, case, surrogate, params, seed, X_mc, adaptive, saved=None):
@@ -367,8 +377,7 @@ def main() -> None:
                             case["mc_seed"]
                         ).standard_normal((args.mc, d))
                         t1 = time.perf_counter()
-                        tag = f"{label}|{kind}|{case['seed']}:{case['id']}|{seed}|{args.mc}"
-                        path = f"{args.cache}/{hashlib.sha1(tag.encode()).hexdigest()[:16]}.npz"
+                        path = cache_path(args.cache, label, kind, case, seed, args.mc)
                         saved = None
                         if args.cache and os.path.exists(path):
                             with np.load(path) as f:

@@ -47,6 +47,7 @@ from uq_surrogates.regions import (
     check_boundary_estimate,
     check_bracket_budget,
     check_fill_pool,
+    check_level_share,
     check_region2_loo,
     check_region2_model,
     committee_votes,
@@ -186,6 +187,17 @@ class ChangeSurface(TwoRegionSurrogate):
         puts no point above the level. Default ``False``; ``fit`` and ``suggest`` do not
         use it.
 
+    level_share
+        A fraction in [0, 1] (default 0: off) of the runs :meth:`suggest` places, given
+        levels above the threshold, on the level contours alone, before any other rule
+        (fill, bracket, bisection): run ``r`` of the design is one where ``floor((r + 1)
+        share)`` exceeds ``floor(r share)`` (1/3: every third run). They go where the
+        regional fits' ``1[y > L]`` is least sure, AK-MCS's ``Phi(-|f - L| / s)`` on each
+        level (Echard et al. 2011), summed, times the input density, ``s`` the regional
+        spread of the acquisitions with a Gaussian-process region 2's posterior sd scaled
+        as in the extrapolation band; so that a boundary or a fill that wins every
+        comparison (a regional spread that is too sure far from the runs loses it) does
+        not take every run.
     Attributes
     ----------
     exponents_, level_value_, reference_
@@ -226,6 +238,7 @@ class ChangeSurface(TwoRegionSurrogate):
         fill_pool: str = "predicted",
         branch_level: bool = False,
         extrapolation_band: bool = False,
+        level_share: float = 0.0,
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -249,6 +262,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.fill_pool = fill_pool
         self.branch_level = branch_level
         self.extrapolation_band = extrapolation_band
+        self.level_share = level_share
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -443,6 +457,7 @@ class ChangeSurface(TwoRegionSurrogate):
         as_bool(self.branch_boundary, "surrogate.branch_boundary")
         as_bool(self.branch_level, "surrogate.branch_level")
         as_bool(self.extrapolation_band, "surrogate.extrapolation_band")
+        check_level_share(self.level_share)
         as_choice(self.committee, "surrogate.committee", COMMITTEES)
         as_float(self.fill_below, "surrogate.fill_below", low=0.0, high=1.0)
         check_fill_pool(self.fill_pool)

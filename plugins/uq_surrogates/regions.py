@@ -15,7 +15,7 @@ their weights sum to ``anchor_weight`` (1 = one training point, exactly the pape
 from __future__ import annotations
 
 import warnings
-from math import comb
+from math import comb, floor
 from typing import Any
 
 import numpy as np
@@ -209,6 +209,35 @@ def check_bracket_budget(value: object) -> float | None:
             "give e.g. 0.01, or leave it out",
         )
     return budget
+
+
+def check_level_share(value: object) -> float:
+    """Validate the ``level_share`` parameter: a fraction in [0, 1] (0: off)."""
+    try:
+        share = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        share = float("nan")
+    if isinstance(value, bool) or not 0.0 <= share <= 1.0:
+        raise UQInputError(
+            "surrogate.level_share",
+            f"must be a fraction in [0, 1], got {value!r}",
+            "give e.g. 0.34 (one suggested run in three), or 0 to leave it off",
+        )
+    return share
+
+
+def level_share_count(n_runs: int, n: int, share: float) -> int:
+    """How many of the ``n`` runs suggested after ``n_runs`` runs are level runs.
+
+    Run ``r`` (0-based, in the order of the design) is one where ``floor((r + 1) share)``
+    exceeds ``floor(r share)``: with ``share = 1/3`` every third run. Stateless (the
+    design's run count alone), so a replay or a resumed study makes the same choice.
+    """
+    if share <= 0.0:
+        return 0
+    return sum(
+        floor((r + 1) * share + 1e-9) > floor(r * share + 1e-9) for r in range(n_runs, n_runs + n)
+    )
 
 
 def check_region2_loo(value: object) -> str:
@@ -684,7 +713,7 @@ class TwoRegionSurrogate(Surrogate):
         coefficients it does not fit: in 1-D it bisects the gap between the threshold
         classes, otherwise it fills space.
         """
-        from uqcore.design_criteria import check_batch, maximin_indices, standardizer
+        from uqcore.design_criteria import check_batch, maximin_indices
 
         n = check_batch(n)
         X, y = np.asarray(X, dtype=float), np.asarray(y, dtype=float)
@@ -695,6 +724,7 @@ class TwoRegionSurrogate(Surrogate):
             if not (
                 exceedance and levels is not None and len(y) >= d + 2 and 0 < region2.sum() < len(y)
             ):
+                self.suggest_rule_ = "unfitted"
                 return self._suggest_unfitted(X, y, np.asarray(candidates, dtype=float), n)
             # the exceedance acquisition fits as soon as both classes can be fitted (lower
             # degrees, fallback_degree): a provisional fit, for this suggestion only
@@ -709,7 +739,29 @@ class TwoRegionSurrogate(Surrogate):
             self.fit(X, y)
         C = check_predict_data(self, candidates)
         if self.single_region_:
+            self.suggest_rule_ = "maximin"
             return maximin_indices(X, C, n)
+        share = check_level_share(getattr(self, "level_share", 0.0))
+        above = [float(L) for L in ([] if levels is None else levels) if L > self.threshold_]
+        k = level_share_count(len(y), n, share) if above else 0
+        picks = self._level_share_picks(X, y, C, above, k) if k else np.empty(0, np.int64)
+        if len(picks) == n:
+            self.suggest_rule_ = "level share"
+            return picks
+        rest = self._suggest_fitted(X, y, C, n, levels, exceedance)
+        if not len(picks):
+            return rest
+        # a batch with some level-share runs: those first, then the rules' own picks
+        self.suggest_rule_ = "level share + " + self.suggest_rule_
+        merged = np.array(list(dict.fromkeys([*picks.tolist(), *rest.tolist()]))[:n], np.int64)
+        return _complete(merged, X, C, n)
+
+    def _suggest_fitted(self, X, y, C, n, levels, exceedance) -> NDArray[np.int64]:
+        """The rules of :meth:`suggest` after the fit (``C``: the checked candidates);
+        sets ``suggest_rule_`` to the rule that placed the runs."""
+        from uqcore.design_criteria import maximin_indices, standardizer
+
+        d = X.shape[1]
         s_c = self._signed_score(C)
         lo, hi = self._gap(X, y)
         in_gap = (s_c > lo) & (s_c < hi)
@@ -732,6 +784,7 @@ class TwoRegionSurrogate(Surrogate):
             # regional fill can lower it
             decided = disputed * self._region_decides(C, above)
             if decided.mean() > budget:
+                self.suggest_rule_ = "bracket"
                 return self._bisect(X, C, n, s_c, in_gap & (decided > 0), decided, density)
         if short and p_gap < float(self.fill_below):
             pool = s_c > 0 if short[-1] == 1 else s_c <= 0
@@ -739,6 +792,7 @@ class TwoRegionSurrogate(Surrogate):
                 # only where no committee member disputes the region (if any such)
                 sure = pool & (disputed == 0)
                 pool = sure if sure.any() else pool
+            self.suggest_rule_ = "fill"
             return _complete(maximin_indices(X, C, n, pool=pool, weight=density), X, C, n)
         levels = [float(L) for L in ([] if levels is None else levels)]
         levels = [L for L in levels if L > self.threshold_]
@@ -766,12 +820,86 @@ class TwoRegionSurrogate(Surrogate):
             bisect = p_gap > GAP_TOLERANCE and boundary_part >= fit_part
             score = density * wrong.sum(axis=0)
             if not bisect and score.max() > 0:
+                self.suggest_rule_ = "misclassification"
                 return maximin_indices(X, C, n, weight=score + 1e-300, cap=LEVEL_SPACING)
         if bisect:
+            self.suggest_rule_ = "bisect"
             return self._bisect(X, C, n, s_c, in_gap, disputed, density)
         if doubt.max() > 0:
+            self.suggest_rule_ = "level"
             return maximin_indices(X, C, n, weight=doubt + 1e-300, cap=LEVEL_SPACING)
+        self.suggest_rule_ = "maximin"
         return maximin_indices(X, C, n)
+
+    def _level_share_picks(
+        self,
+        X: NDArray[np.float64],
+        y: NDArray[np.float64],
+        C: NDArray[np.float64],
+        levels: list[float],
+        k: int,
+    ) -> NDArray[np.int64]:
+        """``k`` runs of the level share (``level_share``): where the fitted surrogate's
+        ``1[y > L]`` is least sure by its region-2 fit, the boundary as fitted.
+
+        AK-MCS's ``Phi(-|f_2 - L| / s_2)`` (Echard et al. 2011) at every level, summed,
+        on the candidates the fitted boundary gives region 2 (region 1 lies at or below
+        the threshold, below every level), times the input density, by maximin with the
+        distance capped at ``LEVEL_SPACING``; ``s_2`` the spread of
+        :meth:`_regional_spread`,
+        :meth:`_posterior_calibration` (the spread of the extrapolation band) and at
+        least its model-form spread (:meth:`_form_spread`: where the forms "auto"
+        compares disagree on ``1[y > L]``, the indicator is in doubt). Empty where that
+        doubt is 0 everywhere (every candidate's indicator sure).
+        """
+        from scipy import stats
+
+        from uqcore.design_criteria import maximin_indices, standardizer
+
+        in2 = self._signed_score(C) > 0
+        f, sd = self._regional_spread(X, y, C)
+        s2 = np.maximum(sd[1] * self._posterior_calibration(1), self._form_spread(X, y, C, f[1]))
+        doubt = np.zeros(len(C))
+        for L in levels:
+            # region 1 lies at or below the threshold, so below every level: only region
+            # 2's fit can be wrong about 1[y > L] on its own side of the boundary
+            with np.errstate(divide="ignore", invalid="ignore"):
+                u = np.where(s2 > 0, np.abs(f[1] - L) / s2, np.inf)
+            doubt += np.where(in2, stats.norm.cdf(-u), 0.0)
+        if not doubt.max() > 0:
+            return np.empty(0, np.int64)
+        density = np.exp(-0.25 * np.sum(standardizer(C)(C) ** 2, axis=1))
+        score = density * doubt
+        return maximin_indices(X, C, k, weight=score + 1e-300, cap=LEVEL_SPACING)
+
+    def _form_spread(
+        self,
+        X: NDArray[np.float64],
+        y: NDArray[np.float64],
+        C: NDArray[np.float64],
+        f2: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        """Region 2's model-form spread at ``C``: the largest gap between its fit ``f2``
+        and the forms "auto" compares, refitted to its training points (the polynomial
+        in ``y`` and in ``y |y|`` of the degree its runs fix, and the Gaussian process of
+        :func:`region2_gp` where they hold at least four distinct points)."""
+        from uq_surrogates.quadratic import QuadraticResponseSurface
+
+        Xk, yk, wk, n2 = self._regional_training(X, y)[1]
+        gap = np.zeros(len(C))
+        degree = fallback_degree(len(yk), X.shape[1])
+        forms = []
+        if degree > 0:
+            for squared in (False, True):
+                model = QuadraticResponseSurface(degree=degree, squared=squared)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    forms.append(model.fit(Xk, yk, sample_weight=wk))
+        if len(np.unique(Xk, axis=0)) >= 4:
+            forms.append(region2_gp(Xk, yk))
+        for model in forms:
+            gap = np.maximum(gap, np.abs(np.asarray(model.predict(C), dtype=float) - f2))
+        return gap
 
     def _bisect(self, X, C, n, s_c, in_gap, disputed, density) -> NDArray[np.int64]:
         """Split the disputed probability: 1-D the candidates at the quantiles

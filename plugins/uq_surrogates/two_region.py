@@ -26,6 +26,7 @@ from uq_surrogates.regions import (
     check_acquisition,
     check_boundary_estimate,
     check_bracket_budget,
+    check_level_share,
     check_region2_loo,
     check_region2_model,
     fallback_degree,
@@ -100,6 +101,17 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         puts no point above the level. Default ``False``; ``fit`` and ``suggest`` do not
         use it.
 
+    level_share
+        A fraction in [0, 1] (default 0: off) of the runs :meth:`suggest` places, given
+        levels above the threshold, on the level contours alone, before any other rule
+        (fill, bracket, bisection): run ``r`` of the design is one where ``floor((r + 1)
+        share)`` exceeds ``floor(r share)`` (1/3: every third run). They go where the
+        regional fits' ``1[y > L]`` is least sure, AK-MCS's ``Phi(-|f - L| / s)`` on each
+        level (Echard et al. 2011), summed, times the input density, ``s`` the regional
+        spread of the acquisitions with a Gaussian-process region 2's posterior sd scaled
+        as in the extrapolation band; so that a boundary or a fill that wins every
+        comparison (a regional spread that is too sure far from the runs loses it) does
+        not take every run.
     Attributes
     ----------
     threshold_
@@ -135,6 +147,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         bracket_budget: float | None = None,
         region2_loo: str = "closed-form",
         extrapolation_band: bool = False,
+        level_share: float = 0.0,
     ) -> None:
         self.threshold = threshold
         self.threshold_fraction = threshold_fraction
@@ -147,6 +160,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         self.bracket_budget = bracket_budget
         self.region2_loo = region2_loo
         self.extrapolation_band = extrapolation_band
+        self.level_share = level_share
 
     def check_params(self) -> None:
         """Finite threshold, fraction in (0, 1), non-negative anchor weight, a grid size."""
@@ -156,6 +170,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         check_acquisition(self.acquisition)
         check_bracket_budget(self.bracket_budget)
         as_bool(self.extrapolation_band, "surrogate.extrapolation_band")
+        check_level_share(self.level_share)
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics: 6 in 1-D, 12 in 2-D (the paper used 8 and 15 points)."""
