@@ -165,4 +165,15 @@ LEVEL_SHARE_ROWS = [
         "change-surface",
         _VERSION_SPACE | {"fill_below": 1.0, "branch_level": True, "level_share": LEVEL_SHARE},
     ),
+    (
+        _LABEL + ", fill first, branch level, level share from bisection)",
+        "change-surface",
+        _VERSION_SPACE
+        | {
+            "fill_below": 1.0,
+            "branch_level": True,
+            "level_share": LEVEL_SHARE,
+            "level_share_from": "bisection",
+        },
+    ),
 ]

@@ -111,6 +111,19 @@ ONSET_ROWS = [
         "two-region-quadratic",
         {"region2_model": "gp", "acquisition": "exceedance", "level_share": LEVEL_SHARE},
     ),
+    (
+        "two-region (midpoint, region 2 auto, exceedance, bracket 0.01, level share from "
+        "bisection)",
+        "two-region-quadratic",
+        {
+            "boundary_estimate": "midpoint",
+            "region2_model": "auto",
+            "acquisition": "exceedance",
+            "bracket_budget": 0.01,
+            "level_share": LEVEL_SHARE,
+            "level_share_from": "bisection",
+        },
+    ),
     ("gp", "gp", {}),
 ]
 
@@ -302,6 +315,17 @@ CASES = {
                 "change-surface (extrapolate, branch, region 2 auto, branch level, level share)",
                 "change-surface",
                 _BRANCH_4D | {"branch_level": True, "level_share": LEVEL_SHARE},
+            ),
+            (
+                "change-surface (extrapolate, branch, region 2 auto, branch level, level share "
+                "from bisection)",
+                "change-surface",
+                _BRANCH_4D
+                | {
+                    "branch_level": True,
+                    "level_share": LEVEL_SHARE,
+                    "level_share_from": "bisection",
+                },
             ),
             (
                 "change-surface (extrapolate, branch, region 2 auto-index, branch level)",

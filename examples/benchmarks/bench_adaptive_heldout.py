@@ -157,6 +157,7 @@ ROWS_4D = (
     "change-surface (extrapolate, branch, region 2 auto, fill first, undisputed, branch level)",
     # the level-set row with a third of the suggested runs on the level contours
     "change-surface (extrapolate, branch, region 2 auto, branch level, level share)",
+    "change-surface (extrapolate, branch, region 2 auto, branch level, level share from bisection)",
     # the level-set row with the single index offered to "auto"
     "change-surface (extrapolate, branch, region 2 auto-index, branch level)",
 )

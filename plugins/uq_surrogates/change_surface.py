@@ -48,6 +48,7 @@ from uq_surrogates.regions import (
     check_bracket_budget,
     check_fill_pool,
     check_level_share,
+    check_level_share_from,
     check_region2_loo,
     check_region2_model,
     committee_votes,
@@ -198,6 +199,10 @@ class ChangeSurface(TwoRegionSurrogate):
         as in the extrapolation band; so that a boundary or a fill that wins every
         comparison (a regional spread that is too sure far from the runs loses it) does
         not take every run.
+    level_share_from
+        Which runs the level share takes: ``"any"`` (default: every share run, before
+        any other rule) or ``"bisection"`` (a share run only where the rules would
+        bisect the boundary or its bracket; fills and the other rules' runs stay theirs).
     Attributes
     ----------
     exponents_, level_value_, reference_
@@ -239,6 +244,7 @@ class ChangeSurface(TwoRegionSurrogate):
         branch_level: bool = False,
         extrapolation_band: bool = False,
         level_share: float = 0.0,
+        level_share_from: str = "any",
     ) -> None:
         self.boundary = boundary
         self.threshold = threshold
@@ -263,6 +269,7 @@ class ChangeSurface(TwoRegionSurrogate):
         self.branch_level = branch_level
         self.extrapolation_band = extrapolation_band
         self.level_share = level_share
+        self.level_share_from = level_share_from
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics' worth of coefficients (the default regional models)."""
@@ -458,6 +465,7 @@ class ChangeSurface(TwoRegionSurrogate):
         as_bool(self.branch_level, "surrogate.branch_level")
         as_bool(self.extrapolation_band, "surrogate.extrapolation_band")
         check_level_share(self.level_share)
+        check_level_share_from(self.level_share_from)
         as_choice(self.committee, "surrogate.committee", COMMITTEES)
         as_float(self.fill_below, "surrogate.fill_below", low=0.0, high=1.0)
         check_fill_pool(self.fill_pool)

@@ -226,6 +226,14 @@ def check_level_share(value: object) -> float:
     return share
 
 
+LEVEL_SHARE_FROM = ("any", "bisection")
+
+
+def check_level_share_from(value: object) -> str:
+    """Validate the ``level_share_from`` parameter (one of :data:`LEVEL_SHARE_FROM`)."""
+    return str(as_choice(value, "surrogate.level_share_from", LEVEL_SHARE_FROM))
+
+
 def level_share_count(n_runs: int, n: int, share: float) -> int:
     """How many of the ``n`` runs suggested after ``n_runs`` runs are level runs.
 
@@ -742,13 +750,22 @@ class TwoRegionSurrogate(Surrogate):
             self.suggest_rule_ = "maximin"
             return maximin_indices(X, C, n)
         share = check_level_share(getattr(self, "level_share", 0.0))
+        source = check_level_share_from(getattr(self, "level_share_from", "any"))
         above = [float(L) for L in ([] if levels is None else levels) if L > self.threshold_]
         k = level_share_count(len(y), n, share) if above else 0
-        picks = self._level_share_picks(X, y, C, above, k) if k else np.empty(0, np.int64)
-        if len(picks) == n:
-            self.suggest_rule_ = "level share"
-            return picks
+        picks = np.empty(0, np.int64)
+        if k and source == "any":
+            picks = self._level_share_picks(X, y, C, above, k)
+            if len(picks) == n:
+                self.suggest_rule_ = "level share"
+                return picks
         rest = self._suggest_fitted(X, y, C, n, levels, exceedance)
+        if k and source == "bisection" and self.suggest_rule_ in ("bisect", "bracket"):
+            # the share's runs taken from the boundary's bisection only
+            picks = self._level_share_picks(X, y, C, above, k)
+            if len(picks) == n:
+                self.suggest_rule_ = "level share"
+                return picks
         if not len(picks):
             return rest
         # a batch with some level-share runs: those first, then the rules' own picks

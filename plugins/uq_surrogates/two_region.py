@@ -27,6 +27,7 @@ from uq_surrogates.regions import (
     check_boundary_estimate,
     check_bracket_budget,
     check_level_share,
+    check_level_share_from,
     check_region2_loo,
     check_region2_model,
     fallback_degree,
@@ -112,6 +113,10 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         as in the extrapolation band; so that a boundary or a fill that wins every
         comparison (a regional spread that is too sure far from the runs loses it) does
         not take every run.
+    level_share_from
+        Which runs the level share takes: ``"any"`` (default: every share run, before
+        any other rule) or ``"bisection"`` (a share run only where the rules would
+        bisect the boundary or its bracket; fills and the other rules' runs stay theirs).
     Attributes
     ----------
     threshold_
@@ -148,6 +153,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         region2_loo: str = "closed-form",
         extrapolation_band: bool = False,
         level_share: float = 0.0,
+        level_share_from: str = "any",
     ) -> None:
         self.threshold = threshold
         self.threshold_fraction = threshold_fraction
@@ -161,6 +167,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         self.region2_loo = region2_loo
         self.extrapolation_band = extrapolation_band
         self.level_share = level_share
+        self.level_share_from = level_share_from
 
     def check_params(self) -> None:
         """Finite threshold, fraction in (0, 1), non-negative anchor weight, a grid size."""
@@ -171,6 +178,7 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
         check_bracket_budget(self.bracket_budget)
         as_bool(self.extrapolation_band, "surrogate.extrapolation_band")
         check_level_share(self.level_share)
+        check_level_share_from(self.level_share_from)
 
     def n_coefficients(self, n_features: int) -> int:
         """Two quadratics: 6 in 1-D, 12 in 2-D (the paper used 8 and 15 points)."""

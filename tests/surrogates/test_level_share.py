@@ -56,6 +56,30 @@ def test_level_share_sends_a_run_to_region_2_where_the_boundary_takes_it_without
     assert same.suggest(X_WIDE, y, C, n=1, levels=[LEVEL])[0] == k_off
 
 
+@pytest.mark.parametrize("acquisition", ["boundary", "exceedance"])
+def test_level_share_from_bisection_takes_only_the_boundarys_runs(acquisition):
+    model = uqcore.load_model("bending-onset")
+    C = candidates(1)
+    params = {"region2_model": "auto", "acquisition": acquisition, "level_share": 1.0}
+    # the wide bracket: the rules bisect, so the share takes the run
+    y = run_model(model, X_WIDE)
+    s = uqcore.load_surrogate("two-region-quadratic", level_share_from="bisection", **params)
+    (k,) = s.suggest(X_WIDE, y, C, n=1, levels=[LEVEL])
+    assert s.suggest_rule_ == "level share"
+    assert s.region_of(C[k : k + 1])[0] == 2
+    # a narrow bracket: the rules place the run at the level themselves, and keep it
+    X = np.array([0.8, 0.9, 0.97, 1.13, 1.2, 1.3])[:, None]
+    y = run_model(model, X)
+    off = uqcore.load_surrogate(
+        "two-region-quadratic", region2_model="auto", acquisition=acquisition
+    )
+    (k_off,) = off.suggest(X, y, C, n=1, levels=[LEVEL])
+    assert off.suggest_rule_ not in ("bisect", "bracket")
+    s = uqcore.load_surrogate("two-region-quadratic", level_share_from="bisection", **params)
+    assert s.suggest(X, y, C, n=1, levels=[LEVEL])[0] == k_off
+    assert s.suggest_rule_ == off.suggest_rule_
+
+
 def test_level_share_batches_are_distinct_and_deterministic():
     model = uqcore.load_model("curved-boundary")
     X = 1.0 + 0.1 * np.random.default_rng(3).standard_normal((14, 2))
@@ -74,13 +98,14 @@ def test_level_share_batches_are_distinct_and_deterministic():
 
 @pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
 def test_level_share_is_cloned_and_serialized(surrogate, tmp_path):
-    s = uqcore.load_surrogate(surrogate, level_share=0.25)
+    s = uqcore.load_surrogate(surrogate, level_share=0.25, level_share_from="bisection")
     assert clone(s).level_share == 0.25
+    assert clone(s).level_share_from == "bisection"
     model = uqcore.load_model("bending-onset")
     s.fit(X_WIDE, run_model(model, X_WIDE))
     s.save(tmp_path / "s.json")
     back = Surrogate.load(tmp_path / "s.json")
-    assert back.level_share == 0.25
+    assert (back.level_share, back.level_share_from) == (0.25, "bisection")
     np.testing.assert_array_equal(back.predict(X_WIDE), s.predict(X_WIDE))
 
 
@@ -89,4 +114,11 @@ def test_level_share_is_cloned_and_serialized(surrogate, tmp_path):
 def test_bad_level_share(surrogate, bad):
     s = uqcore.load_surrogate(surrogate, level_share=bad)
     with pytest.raises(UQInputError, match="^surrogate.level_share: "):
+        s.fit(X_WIDE, run_model(uqcore.load_model("bending-onset"), X_WIDE))
+
+
+@pytest.mark.parametrize("surrogate", ["two-region-quadratic", "change-surface"])
+def test_bad_level_share_from(surrogate):
+    s = uqcore.load_surrogate(surrogate, level_share_from="fills")
+    with pytest.raises(UQInputError, match="^surrogate.level_share_from: "):
         s.fit(X_WIDE, run_model(uqcore.load_model("bending-onset"), X_WIDE))
