@@ -636,8 +636,26 @@ class TwoRegionSurrogate(Surrogate):
         """``(region, model)`` for each training point left out of its regional fit.
 
         The boundary stays where it is; folds that leave fewer points than the regional
-        model's coefficients are skipped.
+        model's coefficients are skipped. The refits of the last ``(X, y)`` are kept with
+        the fit they refit (``suggest``'s spreads and the interval ask for them more than
+        once; a new fit makes new ones).
         """
+        key = (
+            np.shape(X),
+            np.asarray(X, dtype=float).tobytes(),
+            np.asarray(y, dtype=float).tobytes(),
+            repr((self.threshold_, self.anchor_weight, getattr(self, "anchor_region2", None))),
+        )
+        kept = getattr(self, "_loo_refits", None)
+        if kept is not None and kept[0] is self.models_ and kept[1] == key:
+            yield from kept[2]
+            return
+        refits = list(self._leave_one_out_refits(X, y))
+        self._loo_refits = (self.models_, key, refits)
+        yield from refits
+
+    def _leave_one_out_refits(self, X: NDArray[np.float64], y: NDArray[np.float64]):
+        """The refits of :meth:`_leave_one_out_models`, made."""
         from sklearn.base import clone
         from sklearn.utils.validation import has_fit_parameter
 

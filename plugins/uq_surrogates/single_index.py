@@ -22,6 +22,10 @@ a supercritical onset). Nothing is random: the fit is deterministic.
 
 from __future__ import annotations
 
+import functools
+import threading
+from collections import OrderedDict
+
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
@@ -40,17 +44,22 @@ SCAN_LOG2 = 6  # 2**6 directions of the score's scan before the descent (from th
 
 
 def _hat_coefficients(knots: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``C`` with hat ``j`` = ``[1, 0, ..] (j = 0) + sum_i C[i, j] relu(s - knots[i])``."""
+    """``C`` with hat ``j`` = ``[1, 0, ..] (j = 0) + sum_i C[i, j] relu(s - knots[i])``.
+
+    Hat ``j`` rises from ``knots[j - 1]`` to 1 at ``knots[j]`` and falls to 0 at
+    ``knots[j + 1]``: ``C[j - 1, j] = 1 / h_{j-1}``, ``C[j + 1, j] = 1 / h_j`` and
+    ``C[j, j] = -1 / h_{j-1} - 1 / h_j`` (the terms that exist), ``h`` the knot spacings.
+    """
     m = len(knots)
     inv = 1.0 / np.diff(knots)
     C = np.zeros((m, m))
-    for j in range(m):
-        if j > 0:  # rises from knots[j - 1] to 1 at knots[j]
-            C[j - 1, j] += inv[j - 1]
-            C[j, j] -= inv[j - 1]
-        if j < m - 1:  # falls from 1 at knots[j] to 0 at knots[j + 1]
-            C[j, j] -= inv[j]
-            C[j + 1, j] += inv[j]
+    j = np.arange(m - 1)
+    C[j, j + 1] = inv
+    C[j + 1, j] = inv
+    diag = np.zeros(m)
+    diag[1:] -= inv
+    diag[:-1] -= inv
+    C[np.arange(m), np.arange(m)] = diag
     return C
 
 
@@ -64,25 +73,44 @@ def slope_basis(s: NDArray[np.float64], knots: NDArray[np.float64]) -> NDArray[n
     """
     s = np.asarray(s, dtype=float)
     k = np.asarray(knots, dtype=float)
-    r = np.maximum(s[:, None] - k[None, :], 0.0)
-    out = (0.5 * r * r) @ _hat_coefficients(k)
-    out[:, 0] += s - k[0]
-    return out
+    return _basis(s, k, np.maximum(s[:, None] - k[None, :], 0.0), _hat_coefficients(k))
 
 
 def slope_values(s: NDArray[np.float64], knots: NDArray[np.float64]) -> NDArray[np.float64]:
     """The hat functions of :func:`slope_basis` themselves at ``s``, (n, len(knots))."""
     s = np.asarray(s, dtype=float)
     k = np.asarray(knots, dtype=float)
-    out = np.maximum(s[:, None] - k[None, :], 0.0) @ _hat_coefficients(k)
+    return _values(np.maximum(s[:, None] - k[None, :], 0.0), _hat_coefficients(k))
+
+
+def _basis(s, k, r, C) -> NDArray[np.float64]:
+    """:func:`slope_basis` from ``r = relu(s - k)`` and ``C`` (:func:`_hat_coefficients`)."""
+    out = (0.5 * r * r) @ C
+    out[:, 0] += s - k[0]
+    return out
+
+
+def _values(r, C) -> NDArray[np.float64]:
+    """:func:`slope_values` from ``r = relu(s - k)`` and ``C``."""
+    out = r @ C
     out[:, 0] += 1.0
     return out
+
+
+@functools.lru_cache(maxsize=64)
+def _quantile_grid(n: int, n_knots: int) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """The positions of ``n_knots`` equally spaced quantiles of ``n`` sorted values, and
+    the values' positions (read-only: shared by every call)."""
+    grid, positions = np.linspace(0.0, n - 1.0, n_knots), np.arange(n)
+    grid.flags.writeable = positions.flags.writeable = False
+    return grid, positions
 
 
 def _knots(s: NDArray[np.float64], n_knots: int) -> NDArray[np.float64]:
     """``n_knots`` knots at equally spaced quantiles of the scores ``s`` (strictly increasing)."""
     order = np.sort(s)
-    q = np.interp(np.linspace(0.0, len(s) - 1.0, n_knots), np.arange(len(s)), order)
+    grid, positions = _quantile_grid(len(s), n_knots)
+    q = np.interp(grid, positions, order)
     span = float(order[-1] - order[0])
     if span <= 0:
         span = 1.0
@@ -99,11 +127,22 @@ def fit_monotone(
     difference of two nonnegative coefficients of +1 and -1 columns.
     """
     knots = _knots(s, n_knots)
-    B = slope_basis(s, knots)
     r = np.sqrt(w)
-    A = np.column_stack([np.ones(len(s)), -np.ones(len(s)), B]) * r[:, None]
-    coef, norm = nnls(A, y * r, maxiter=50 * A.shape[1])
-    return knots, float(coef[0] - coef[1]), coef[2:], float(norm**2)
+    coef, sse = _nnls_fit(slope_basis(s, knots), y * r, r)
+    return knots, float(coef[0] - coef[1]), coef[2:], sse
+
+
+def _nnls_fit(
+    B: NDArray[np.float64], yr: NDArray[np.float64], r: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], float]:
+    """Nonnegative least squares of ``yr`` on ``[1, -1, B]``, rows weighted by ``r``
+    (``yr`` already weighted); (coefficients, weighted SSE)."""
+    A = np.empty((len(r), B.shape[1] + 2))
+    A[:, 0] = r
+    A[:, 1] = -r
+    np.multiply(B, r[:, None], out=A[:, 2:])
+    coef, norm = nnls(A, yr, maxiter=50 * A.shape[1])
+    return coef, float(norm**2)
 
 
 class SingleIndex(Surrogate):
@@ -227,6 +266,101 @@ class SingleIndex(Surrogate):
         return self._score(check_predict_data(self, X))
 
 
+class _Profile:
+    """The profile SSE of a score (``G`` refitted to it), with what does not depend on the
+    score computed once: the uncensored rows, their weighted outputs, the weights' roots,
+    the knots' quantile grid and the hat matrix's pattern. The same arithmetic, operation
+    for operation, as :func:`fit_monotone` and :func:`slope_basis` (so the same fits to
+    the bit), with fewer array calls: it is called some hundred times per fit."""
+
+    def __init__(self, F, y, w, censored, cap, n_knots) -> None:
+        self.F, self.y, self.w, self.cap, self.m = F, y, w, cap, n_knots
+        self.censored = censored
+        self.u = ~censored
+        self.any_censored = bool(censored.any())
+        self.r_u = np.sqrt(w[self.u])
+        self.yr_u = y[self.u] * self.r_u
+        n_fit = int(self.u.sum())
+        self.grid, self.positions = _quantile_grid(n_fit, n_knots)
+        self.ties = np.arange(n_knots) * 1e-9
+        self.A = np.empty((n_fit, n_knots + 2))  # [r, -r, B * r], rewritten at every call
+        self.A[:, 0] = self.r_u
+        self.A[:, 1] = -self.r_u
+        self.diagonal = np.arange(n_knots) * (n_knots + 1)  # flat indices of C's diagonal
+        self.above = self.diagonal[:-1] + 1  # C[j, j + 1]
+        self.below = self.diagonal[:-1] + n_knots  # C[j + 1, j]
+        self.maxiter = 50 * (n_knots + 2)
+
+    def hats(self, knots: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:func:`_hat_coefficients` of ``knots``."""
+        m = self.m
+        inv = 1.0 / (knots[1:] - knots[:-1])
+        C = np.zeros(m * m)
+        C[self.above] = inv
+        C[self.below] = inv
+        diag = np.zeros(m)
+        diag[1:] -= inv
+        diag[:-1] -= inv
+        C[self.diagonal] = diag
+        return C.reshape(m, m)
+
+    def __call__(
+        self, theta: NDArray[np.float64]
+    ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
+        """Profile SSE of a score ``theta``, its residuals and ``G'`` at the runs.
+
+        ``G`` is refitted to the uncensored runs; a censored run adds ``(G(s) - cap)^2``
+        where ``G(s) > cap`` (its residual is 0 elsewhere).
+        """
+        y, censored = self.y, self.censored
+        s = self.F @ theta
+        s_fit = s[self.u] if self.any_censored else s
+        order = np.sort(s_fit)
+        lo, hi = float(order[0]), float(order[-1])
+        if hi - lo <= 1e-12 * max(1.0, abs(lo), abs(hi)):
+            return np.inf, np.zeros(len(y)), np.zeros(len(y))
+        # _knots
+        q = np.interp(self.grid, self.positions, order)
+        span = hi - lo
+        knots = q[0] + np.maximum.accumulate(q - q[0] + self.ties * span)
+        C = self.hats(knots)
+        relu = np.maximum(s[:, None] - knots[None, :], 0.0)
+        B = (0.5 * relu * relu) @ C
+        B[:, 0] += s - knots[0]
+        if self.any_censored:
+            relu_fit = np.maximum(s_fit[:, None] - knots[None, :], 0.0)
+            B_fit = (0.5 * relu_fit * relu_fit) @ C
+            B_fit[:, 0] += s_fit - knots[0]
+        else:  # the same rows: the same basis
+            B_fit = B
+        A = self.A
+        np.multiply(B_fit, self.r_u[:, None], out=A[:, 2:])
+        coef = _nnls_solve(A, self.yr_u, self.maxiter)
+        slopes = coef[2:]
+        g = float(coef[0] - coef[1]) + B @ slopes
+        r = y - g
+        r[censored] = np.minimum(self.cap - g[censored], 0.0)
+        values = relu @ C
+        values[:, 0] += 1.0
+        return float(np.sum(self.w * r * r)), r, values @ slopes
+
+
+try:  # scipy's own solver, without the public wrapper's checks (the inputs are finite)
+    from scipy.optimize._slsqplib import nnls as _nnls_raw
+except ImportError:  # pragma: no cover - another scipy layout
+    _nnls_raw = None
+
+
+def _nnls_solve(A: NDArray[np.float64], b: NDArray[np.float64], maxiter: int):
+    """:func:`scipy.optimize.nnls` of ``A``, ``b`` (C-ordered, finite); the coefficients."""
+    if _nnls_raw is None:  # pragma: no cover
+        return nnls(A, b, maxiter=maxiter)[0]
+    x, _, info = _nnls_raw(A, b, maxiter)
+    if info == 3:
+        raise RuntimeError("Maximum number of iterations reached.")
+    return x
+
+
 def _profile(
     F: NDArray[np.float64],
     y: NDArray[np.float64],
@@ -236,20 +370,9 @@ def _profile(
     theta: NDArray[np.float64],
     n_knots: int,
 ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
-    """Profile SSE of a score ``theta``, its residuals and ``G'`` at the runs.
-
-    ``G`` is refitted to the uncensored runs; a censored run adds ``(G(s) - cap)^2`` where
-    ``G(s) > cap`` (its residual is 0 elsewhere).
-    """
-    s = F @ theta
-    s_fit = s[~censored]
-    if np.ptp(s_fit) <= 1e-12 * max(1.0, float(np.abs(s_fit).max())):
-        return np.inf, np.zeros(len(y)), np.zeros(len(y))
-    knots, c0, slopes, _ = fit_monotone(s_fit, y[~censored], w[~censored], n_knots)
-    g = c0 + slope_basis(s, knots) @ slopes
-    r = y - g
-    r[censored] = np.minimum(cap - g[censored], 0.0)
-    return float(np.sum(w * r * r)), r, slope_values(s, knots) @ slopes
+    """Profile SSE of a score ``theta``, its residuals and ``G'`` at the runs
+    (:class:`_Profile`)."""
+    return _Profile(F, y, w, censored, cap, n_knots)(theta)
 
 
 def _start(F: NDArray[np.float64], target: NDArray[np.float64], w) -> NDArray[np.float64]:
@@ -260,6 +383,35 @@ def _start(F: NDArray[np.float64], target: NDArray[np.float64], w) -> NDArray[np
     theta = c[1:]
     norm = np.linalg.norm(theta)
     return theta / norm if norm > 0 else np.eye(F.shape[1])[0]
+
+
+@functools.lru_cache(maxsize=8)
+def _scan(p: int) -> NDArray[np.float64]:
+    """The scan's unit directions in ``p`` dimensions (unscrambled Sobol points mapped to
+    normals, signs both ways; read-only)."""
+    from scipy.stats import norm, qmc
+
+    sobol = qmc.Sobol(p, scramble=False).random_base2(SCAN_LOG2)
+    scan = norm.ppf(np.clip(sobol, 1e-6, 1 - 1e-6))
+    norms = np.linalg.norm(scan, axis=1)
+    out = scan[norms > 1e-9] / norms[norms > 1e-9, None]
+    out.flags.writeable = False
+    return out
+
+
+#: Score fits already made, by their inputs' bytes: a quadratic score's linear start is
+#: the linear score's own fit to the same runs (a leave-one-out fold fits both), and the
+#: jackknife of ``suggest`` and the interval refit the same folds.
+_FITS: OrderedDict[bytes, tuple[NDArray[np.float64], float]] = OrderedDict()
+_FITS_SIZE = 512
+_FITS_LOCK = threading.Lock()
+
+
+def _fit_key(F, y, w, censored, cap, n_knots, linear) -> bytes:
+    parts = [np.asarray(F.shape, dtype=np.int64), F, y, w, censored]
+    extra = None if linear is None or len(linear) >= F.shape[1] else len(linear)  # as used
+    head = repr((float(cap), int(n_knots), extra))
+    return head.encode() + b"".join(np.ascontiguousarray(a).tobytes() for a in parts)
 
 
 def _fit_score(
@@ -274,15 +426,32 @@ def _fit_score(
     """Levenberg-Marquardt on the unit score ``theta`` (module docstring); (theta, SSE).
 
     ``linear``: the columns of ``F`` that are the linear features (the first ones), for a
-    quadratic score: the linear score's fit is then one more start.
+    quadratic score: the linear score's fit is then one more start. A fit to the same
+    inputs as one of the last :data:`_FITS_SIZE` is not made again (deterministic).
     """
+    key = _fit_key(F, y, w, censored, cap, n_knots, linear)
+    with _FITS_LOCK:
+        hit = _FITS.get(key)
+        if hit is not None:
+            _FITS.move_to_end(key)
+    if hit is not None:
+        return hit[0].copy(), hit[1]
+    theta, sse = _fit_score_uncached(F, y, w, censored, cap, n_knots, linear)
+    with _FITS_LOCK:
+        _FITS[key] = (theta.copy(), sse)
+        while len(_FITS) > _FITS_SIZE:
+            _FITS.popitem(last=False)
+    return theta, sse
+
+
+def _fit_score_uncached(F, y, w, censored, cap, n_knots, linear):
+    """:func:`_fit_score` itself."""
     u = ~censored
     starts = [_start(F[u], y[u], w[u]), _start(F[u], y[u] * np.abs(y[u]), w[u])]
     if censored.any():  # the whole response, the censored runs at their values
         starts += [_start(F, y, w), _start(F, y * np.abs(y), w)]
 
-    def profile(theta):
-        return _profile(F, y, w, censored, cap, theta, n_knots)
+    profile = _Profile(F, y, w, censored, cap, n_knots)
 
     if linear is not None and len(linear) < F.shape[1]:
         # the linear score's own fit, its quadratic terms zero: the curvature a correction
@@ -290,21 +459,17 @@ def _fit_score(
         starts.append(np.concatenate([lin, np.zeros(F.shape[1] - len(linear))]))
     if F.shape[1] > 1:
         # a deterministic scan of the sphere (unscrambled Sobol points, signs both ways)
-        from scipy.stats import norm, qmc
-
-        sobol = qmc.Sobol(F.shape[1], scramble=False).random_base2(SCAN_LOG2)
-        scan = norm.ppf(np.clip(sobol, 1e-6, 1 - 1e-6))
-        norms = np.linalg.norm(scan, axis=1)
-        starts += list(scan[norms > 1e-9] / norms[norms > 1e-9, None])
-    values = [profile(t)[0] for t in starts]
-    best = np.argsort(values, kind="stable")[:2]
-    fits = [_descend(F, y, w, profile, starts[i], u) for i in best]
+        starts += list(_scan(F.shape[1]))
+    evaluated = [profile(t) for t in starts]
+    best = np.argsort([e[0] for e in evaluated], kind="stable")[:2]
+    fits = [_descend(F, w, profile, starts[i], u, evaluated[i]) for i in best]
     return min(fits, key=lambda f: f[1])
 
 
-def _descend(F, y, w, profile, theta, u) -> tuple[NDArray[np.float64], float]:
-    """Levenberg-Marquardt from ``theta`` on the profile SSE; (theta, SSE)."""
-    sse, r, slope = profile(theta)
+def _descend(F, w, profile, theta, u, at_start) -> tuple[NDArray[np.float64], float]:
+    """Levenberg-Marquardt from ``theta`` on the profile SSE, ``at_start`` its profile
+    there; (theta, SSE)."""
+    sse, r, slope = at_start
     mu = 1e-3
     sw = np.sqrt(w)
     for _ in range(MAX_ITER):

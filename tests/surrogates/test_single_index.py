@@ -195,3 +195,61 @@ def test_two_region_index_falls_back_with_a_short_region_2():
         short = TwoRegionQuadratic(region2_model="index").fit(X[keep], y[keep])
     assert short.region2_choice_ == "quadratic"
     assert isinstance(short.models_[1], QuadraticResponseSurface)
+
+
+def test_hat_coefficients_are_the_hats_and_their_slopes():
+    from uq_surrogates.single_index import _hat_coefficients, slope_values
+
+    knots = np.array([-1.0, 0.2, 0.5, 2.0, 3.5])
+    C = _hat_coefficients(knots)
+    h = np.diff(knots)
+    # hat j: +1/h_{j-1} at knots[j-1], -(1/h_{j-1} + 1/h_j) at knots[j], +1/h_j at knots[j+1]
+    assert C[0, 0] == -1 / h[0] and C[1, 0] == 1 / h[0]
+    assert C[1, 2] == 1 / h[1] and C[2, 2] == -1 / h[1] - 1 / h[2] and C[3, 2] == 1 / h[2]
+    assert C[3, 4] == 1 / h[3] and C[4, 4] == -1 / h[3]
+    assert np.count_nonzero(C) == 3 * len(knots) - 2
+    s = np.linspace(-2.0, 4.0, 601)
+    hats = np.column_stack([np.interp(s, knots, np.eye(len(knots))[j]) for j in range(5)])
+    assert np.allclose(slope_values(s, knots), hats, atol=1e-12)
+
+
+def test_score_fits_remembered_by_their_inputs_are_the_fits_themselves():
+    from uq_surrogates import single_index as si
+
+    X, y = region2_sample(12, seed=5)
+    si._FITS.clear()
+    first = SingleIndex(score_degree=2).fit(X, y)
+    assert len(si._FITS) == 2  # the quadratic score and its linear start
+    again = SingleIndex(score_degree=2).fit(X, y)  # from the memo
+    si._FITS.clear()
+    fresh = SingleIndex(score_degree=2).fit(X, y)
+    Xt = lhs(50, 2, 7)
+    assert np.array_equal(first.theta_, fresh.theta_)
+    assert np.array_equal(again.predict(Xt), fresh.predict(Xt))
+    again.theta_[:] = 0.0  # a caller's copy: the memo keeps its own
+    assert np.array_equal(SingleIndex(score_degree=2).fit(X, y).theta_, fresh.theta_)
+    # the linear score's own fit is the quadratic's linear start: fitted once
+    lin = SingleIndex(score_degree=1).fit(X, y)
+    assert len(si._FITS) == 2 and np.all(np.isfinite(lin.theta_))
+    # other inputs, another fit
+    SingleIndex(score_degree=1).fit(X, y + 0.01)
+    assert len(si._FITS) == 3
+
+
+def test_leave_one_out_refits_kept_with_their_fit():
+    X, y = _two_region_data()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        s = ChangeSurface(boundary="classifier", boundary_estimate="midpoint", region2_model="index")
+        s.fit(X, y)
+        first = list(s._leave_one_out_models(X, y))
+        assert [m for _, m in s._leave_one_out_models(X, y)] == [m for _, m in first]
+        made = list(s._leave_one_out_refits(X, y))
+        other = list(s._leave_one_out_models(X[1:], y[1:]))  # other runs: refitted
+        s.fit(X, y)
+        refit = list(s._leave_one_out_models(X, y))  # a new fit: new refits
+    Xt = lhs(40, 2, 3)
+    assert len(first) == len(made) and {k for k, _ in first} == {0, 1}
+    assert all(np.array_equal(a.predict(Xt), b.predict(Xt)) for (_, a), (_, b) in zip(first, made))
+    assert len(other) == len(first) - 1
+    assert all(a is not b for (_, a), (_, b) in zip(first, refit))
