@@ -344,6 +344,47 @@ class _Profile:
         values[:, 0] += 1.0
         return float(np.sum(self.w * r * r)), r, values @ slopes
 
+    def sse_many(self, thetas: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The profile SSE of each row of ``thetas``, as :meth:`__call__` (rounding
+        aside: the array operations are batched over the rows), without the residuals."""
+        F, y, m = self.F, self.y, self.m
+        S = np.stack([F @ t for t in thetas], axis=1)  # (n, K)
+        S_fit = S[self.u] if self.any_censored else S
+        order = np.sort(S_fit, axis=0)
+        lo, hi = order[0], order[-1]
+        flat = hi - lo <= 1e-12 * np.maximum(1.0, np.maximum(np.abs(lo), np.abs(hi)))
+        Q = np.stack([np.interp(self.grid, self.positions, o) for o in order.T])  # (K, m)
+        knots = Q[:, :1] + np.maximum.accumulate(
+            Q - Q[:, :1] + self.ties[None, :] * (hi - lo)[:, None], axis=1
+        )
+        inv = 1.0 / (knots[:, 1:] - knots[:, :-1])
+        K = len(thetas)
+        C = np.zeros((K, m * m))
+        C[:, self.above] = inv
+        C[:, self.below] = inv
+        diag = np.zeros((K, m))
+        diag[:, 1:] -= inv
+        diag[:, :-1] -= inv
+        C[:, self.diagonal] = diag
+        C = C.reshape(K, m, m)
+        relu = np.maximum(S.T[:, :, None] - knots[:, None, :], 0.0)  # (K, n, m)
+        B = np.matmul(0.5 * relu * relu, C)
+        B[:, :, 0] += S.T - knots[:, :1]
+        B_fit = B[:, self.u] if self.any_censored else B
+        A = self.A
+        G = np.empty((K, len(y)))
+        for k in range(K):
+            if flat[k]:
+                continue
+            np.multiply(B_fit[k], self.r_u[:, None], out=A[:, 2:])
+            coef = _nnls_solve(A, self.yr_u, self.maxiter)
+            G[k] = float(coef[0] - coef[1]) + B[k] @ coef[2:]
+        R = y[None, :] - G
+        R[:, self.censored] = np.minimum(self.cap - G[:, self.censored], 0.0)
+        out = np.sum(self.w[None, :] * R * R, axis=1)
+        out[flat] = np.inf
+        return out
+
 
 try:  # scipy's own solver, without the public wrapper's checks (the inputs are finite)
     from scipy.optimize._slsqplib import nnls as _nnls_raw
@@ -460,10 +501,35 @@ def _fit_score_uncached(F, y, w, censored, cap, n_knots, linear):
     if F.shape[1] > 1:
         # a deterministic scan of the sphere (unscrambled Sobol points, signs both ways)
         starts += list(_scan(F.shape[1]))
-    evaluated = [profile(t) for t in starts]
-    best = np.argsort([e[0] for e in evaluated], kind="stable")[:2]
+    best, evaluated = _best_starts(profile, np.array(starts), float(np.sum(w * y * y)))
     fits = [_descend(F, w, profile, starts[i], u, evaluated[i]) for i in best]
     return min(fits, key=lambda f: f[1])
+
+
+#: Relative rounding the batched scan's SSE may differ by from the one start's own; the
+#: starts within it of the second best are evaluated one by one (far more than enough:
+#: the batched and the single evaluation differ in the last bits, if at all).
+SCAN_ROUNDING = 1e-9
+
+
+def _best_starts(
+    profile: _Profile, starts: NDArray[np.float64], scale: float
+) -> tuple[list[int], dict[int, tuple]]:
+    """The two starts of least profile SSE (the first on ties), and their profiles.
+
+    All are evaluated at once (:meth:`_Profile.sse_many`); those whose batched SSE is
+    within :data:`SCAN_ROUNDING` of the second best are evaluated again one by one, and
+    the two are chosen on those values: the choice of evaluating every start one by one.
+    """
+    batched = profile.sse_many(starts)
+    cut = np.sort(batched)[min(1, len(batched) - 1)]
+    if not np.isfinite(cut):  # the flat scores only: one by one, as they come
+        near = np.arange(len(starts))
+    else:
+        near = np.flatnonzero(batched <= cut + SCAN_ROUNDING * (abs(cut) + scale))
+    evaluated = {int(i): profile(starts[i]) for i in near}
+    values = [evaluated[int(i)][0] for i in near]
+    return [int(near[j]) for j in np.argsort(values, kind="stable")[:2]], evaluated
 
 
 def _descend(F, w, profile, theta, u, at_start) -> tuple[NDArray[np.float64], float]:

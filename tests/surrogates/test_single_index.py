@@ -253,3 +253,26 @@ def test_leave_one_out_refits_kept_with_their_fit():
     assert all(np.array_equal(a.predict(Xt), b.predict(Xt)) for (_, a), (_, b) in zip(first, made))
     assert len(other) == len(first) - 1
     assert all(a is not b for (_, a), (_, b) in zip(first, refit))
+
+
+def test_the_batched_scan_chooses_the_starts_one_by_one_would():
+    from uq_surrogates import single_index as si
+
+    for seed, censor in ((5, False), (6, True)):
+        X, y = region2_sample(14, seed=seed)
+        censored = np.zeros(len(y), dtype=bool)
+        if censor:  # two runs at a cap below the branch
+            censored[:2], cap = True, 0.3
+            y = np.where(censored, np.minimum(y, cap), y)
+        else:
+            cap = np.inf
+        Z = (X - X.mean(axis=0)) / X.std(axis=0)
+        F = np.column_stack([Z, Z**2, Z[:, :1] * Z[:, 1:]])
+        F = (F - F.mean(axis=0)) / F.std(axis=0)
+        profile = si._Profile(F, y, np.ones(len(y)), censored, cap, 5)
+        starts = si._scan(F.shape[1])
+        one_by_one = np.array([profile(t)[0] for t in starts])
+        assert np.allclose(profile.sse_many(starts), one_by_one, rtol=1e-12, atol=1e-15)
+        best, evaluated = si._best_starts(profile, np.array(starts), float(np.sum(y * y)))
+        assert best == list(np.argsort(one_by_one, kind="stable")[:2])
+        assert all(evaluated[i][0] == one_by_one[i] for i in best)
