@@ -240,7 +240,9 @@ def test_leave_one_out_refits_kept_with_their_fit():
     X, y = _two_region_data()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        s = ChangeSurface(boundary="classifier", boundary_estimate="midpoint", region2_model="index")
+        s = ChangeSurface(
+            boundary="classifier", boundary_estimate="midpoint", region2_model="index"
+        )
         s.fit(X, y)
         first = list(s._leave_one_out_models(X, y))
         assert [m for _, m in s._leave_one_out_models(X, y)] == [m for _, m in first]
