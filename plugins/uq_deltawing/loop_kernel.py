@@ -11,8 +11,10 @@ diverged. A tile's whole state, its wake history included, stays in tile-local a
 (in cache) for all its steps: nothing is gathered or scattered per step.
 
 The work scales with the live samples of a tile, not with the tile: every loop over
-samples runs over the ``W`` live samples rounded up to an even number (the product takes
-samples in pairs), so a single realization costs two lanes, not 64. A sample's
+samples runs over the ``W`` live samples (rounded up to an even number where the
+product takes samples in pairs, :func:`product`; the one-block product across the lanes of
+version 2, :func:`product_lanes`, takes any count), so a single realization costs one or
+two lanes, not 64. A sample's
 arithmetic is still independent of the others: the product sums each sample's dot
 products in one fixed order (the same compiled loop for every pair of samples, no
 cross-sample reassociation), and every other operation is lane-wise with selects; the
@@ -820,8 +822,8 @@ def _march(MT, pn, n_blk, z_init, f_init, smp, cpl, win, work2, work1, workb, wo
 
 
 #: Fewest lanes at which :func:`_march2` renames the structural history; below it, the
-#: masked shift (at a few lanes the copies cost little, and a sample alone, two lanes,
-#: then takes the other path than in a full tile: the same bits, tested).
+#: masked shift (at a few lanes the copies cost little, and a sample alone, one or two
+#: lanes, then takes the other path than in a full tile: the same bits, tested).
 RENAME_LANES = 16
 
 
@@ -934,6 +936,9 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
     HB = HL[nrow * T :]
     E = S[S.shape[0] - len(END_ROWS) * T :]  # the window rows (end_of_tile_lanes)
     by_lanes = not cpl.saturate  # the cycle tracking of saturation runs end_of_tile
+    # lanes rounded up to even for product (pairs); product_lanes takes any count, so a
+    # rom sample alone runs one lane, not two
+    pair = 1 if n_blk > 1 else 0
     used = 0
     for lo in range(0, b_all, T):
         nl = 0  # live samples of the tile: a prefix (most steps first)
@@ -942,7 +947,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                 nl = l + 1
         if nl == 0:
             continue
-        W = nl + (nl & 1)  # even: the product takes samples in pairs
+        W = nl + (nl & pair)
         for i in range(S.shape[0]):
             S[i] = 0.0
         if lin:  # the load at step 0: an empty wake, the steady angle of attack
@@ -992,7 +997,7 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
             if smax == 0:  # every sample of the tile has failed or settled
                 break
             # the lanes past the last live one are done for good: dropped (as _march)
-            W = last + (last & 1)
+            W = last + (last & pair)
             nw = min(nl, W)
             Z0 = Zs[rot]
             # -- aerodynamics: the input u_k of step k, then one product gives the new
