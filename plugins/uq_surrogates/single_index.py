@@ -386,10 +386,26 @@ class _Profile:
         return out
 
 
-try:  # scipy's own solver, without the public wrapper's checks (the inputs are finite)
-    from scipy.optimize._slsqplib import nnls as _nnls_raw
-except ImportError:  # pragma: no cover - another scipy layout
-    _nnls_raw = None
+def _raw_nnls():
+    """scipy's own NNLS solver without the public wrapper's checks (the inputs here are
+    finite and C-ordered), or ``None`` where this scipy has no such private solver or it
+    does not give :func:`scipy.optimize.nnls`'s answer on a small problem (a private name
+    may change between releases: then the public one is used, the same numbers)."""
+    try:
+        from scipy.optimize._slsqplib import nnls as raw
+    except ImportError:  # pragma: no cover - another scipy layout
+        return None
+    A = np.array([[1.0, 0.0, 2.0], [1.0, 1.0, 0.0], [0.0, 1.0, 1.0], [2.0, 0.0, 1.0]])
+    b = np.array([2.0, -1.0, 1.0, 3.0])
+    try:
+        x, _, info = raw(A, b, 150)
+    except Exception:  # pragma: no cover - another signature
+        return None
+    same = info != 3 and np.array_equal(np.asarray(x), nnls(A, b, maxiter=150)[0])
+    return raw if same else None
+
+
+_nnls_raw = _raw_nnls()
 
 
 def _nnls_solve(A: NDArray[np.float64], b: NDArray[np.float64], maxiter: int):
