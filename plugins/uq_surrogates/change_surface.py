@@ -40,6 +40,7 @@ from uq_surrogates.logistic import logistic_classifier
 from uq_surrogates.quadratic import QuadraticResponseSurface, monomial_powers, polynomial_features
 from uq_surrogates.regions import (
     AUTO_CHOICES,
+    CLASSIFIER_CHOICES,
     AnchoredObjective,
     ExtrapolationObjective,
     TwoRegionSurrogate,
@@ -55,6 +56,7 @@ from uq_surrogates.regions import (
     fallback_degree,
     index_degree,
     region2_choice,
+    region2_fixed_index,
     region2_gp,
     region2_index,
 )
@@ -64,6 +66,8 @@ from uqcore.options import as_bool, as_choice, as_float, as_int
 from uqcore.surrogate import Surrogate
 
 BOUNDARIES = ("power-law", "classifier")
+
+
 CLASSIFIERS = ("logistic", "svm")
 COMMITTEES = ("bootstrap", "version-space")
 #: Version-space samples whose statistics give the interval's boundary range.
@@ -297,6 +301,24 @@ class ChangeSurface(TwoRegionSurrogate):
             return V @ self.direction_
         F = polynomial_features(V, self.powers_)[:, 1:]
         return ((F - self.fcenter_) / self.fscale_) @ self.direction_
+
+    def classifier_margin(self) -> dict[str, Any]:
+        """The classifier's signed margin as a table of arrays for
+        :func:`~uq_surrogates.single_index.margin_score` (positive in region 2; a copy:
+        it stores and clones without the surface)."""
+        power_law = self.boundary == "power-law"
+        return {
+            "log": bool(self.log_coordinates_),
+            "reference": np.array(self.reference_, dtype=float),
+            "center": np.array(self.vcenter_, dtype=float),
+            "scale": np.array(self.vscale_, dtype=float),
+            "powers": None if power_law else np.array(self.powers_),
+            "fcenter": None if power_law else np.array(self.fcenter_, dtype=float),
+            "fscale": None if power_law else np.array(self.fscale_, dtype=float),
+            "direction": np.array(self.direction_, dtype=float),
+            "side": float(self.side_),
+            "level": float(self.level_),
+        }
 
     def _signed_score(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
         branch = getattr(self, "branch_", None)
@@ -648,6 +670,7 @@ class ChangeSurface(TwoRegionSurrogate):
             Xa, wa = anchors(self.level_)
         else:
             Xa, wa = np.empty((0, d)), np.empty(0)
+        score = self.classifier_margin() if self.region2_model in CLASSIFIER_CHOICES else None
         models = []
         for k, (name, params) in enumerate(specs):
             mask = region2 if k else ~region2
@@ -660,13 +683,20 @@ class ChangeSurface(TwoRegionSurrogate):
             if k == 1 and choice in AUTO_CHOICES and name == "quadratic":
                 degree = fallback_degree(len(yk), d, int(params.get("degree", 2)))
                 below = (X[~region2], y[~region2], self.threshold_)
-                choice = region2_choice(choice, degree, Xk, yk, wk, self.region2_loo, below)
+                choice = region2_choice(choice, degree, Xk, yk, wk, self.region2_loo, below, score)
             if k == 1 and choice == "gp" and len(np.unique(Xk, axis=0)) >= 2:
                 models.append(region2_gp(Xk, yk))
                 continue
-            if k == 1 and choice.startswith("index"):
+            if k == 1 and choice == "index-clf" and score is not None:
                 below = (X[~region2], y[~region2], self.threshold_)
-                index = region2_index(Xk, yk, wk, below, index_degree(choice))
+                index = region2_fixed_index(Xk, yk, wk, below, score)
+                if index is not None:  # else (too few runs) the regional polynomial
+                    models.append(index)
+                    continue
+            elif k == 1 and choice.startswith("index"):
+                below = (X[~region2], y[~region2], self.threshold_)
+                start = score if self.region2_model == "auto-index-clf" else None
+                index = region2_index(Xk, yk, wk, below, index_degree(choice), start)
                 if index is not None:  # else (too few runs) the regional polynomial
                     models.append(index)
                     continue

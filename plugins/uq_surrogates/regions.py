@@ -178,9 +178,21 @@ def check_boundary_estimate(value: object) -> str:
     return str(as_choice(value, "surrogate.boundary_estimate", BOUNDARY_ESTIMATES))
 
 
-REGION2_MODELS = ("quadratic", "square", "auto", "gp", "index", "auto-index")
-#: the choices that compare models by leave-one-out: "auto-index" offers the single index too
-AUTO_CHOICES = ("auto", "auto-index")
+REGION2_MODELS = (
+    "quadratic",
+    "square",
+    "auto",
+    "gp",
+    "index",
+    "auto-index",
+    "index-clf",
+    "auto-index-clf",
+)
+#: the choices that compare models by leave-one-out: "auto-index" offers the single index
+#: too, "auto-index-clf" also the single index of the classifier's own score
+AUTO_CHOICES = ("auto", "auto-index", "auto-index-clf")
+#: the choices that need a classifier's score (change surfaces only)
+CLASSIFIER_CHOICES = ("index-clf", "auto-index-clf")
 ACQUISITIONS = ("boundary", "exceedance")
 
 
@@ -341,7 +353,8 @@ def index_degrees(n: int, d: int) -> list[int]:
 def index_degree(choice: str) -> int | None:
     """The score degree a region-2 choice names: ``"index-1"`` 1, ``"index-2"`` 2,
     ``"index"`` ``None`` (chosen by :func:`region2_index`)."""
-    return int(choice.rsplit("-", 1)[1]) if choice.startswith("index-") else None
+    tail = choice.rsplit("-", 1)[1]
+    return int(tail) if choice.startswith("index-") and tail.isdigit() else None
 
 
 def region2_index(
@@ -350,6 +363,7 @@ def region2_index(
     weights: NDArray[np.float64],
     below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None = None,
     score_degree: int | None = None,
+    start: dict[str, Any] | None = None,
 ) -> Surrogate | None:
     """Region 2's single-index surface ``y = G(s(x))`` (:class:`SingleIndex`), or ``None``.
 
@@ -359,7 +373,8 @@ def region2_index(
     error (the linear on ties). ``below = (X1, y1, threshold)``: the region-1 runs,
     censored at the threshold (they say only that the branch is below it there, which
     places the score's low end). ``None`` where the region has too few points
-    (:func:`region2_index_usable`): the caller fits its polynomial instead.
+    (:func:`region2_index_usable`): the caller fits its polynomial instead. ``start``: a
+    score to start the fit from (:class:`SingleIndex`'s ``start``).
     """
     from uq_surrogates.single_index import SingleIndex
 
@@ -372,10 +387,10 @@ def region2_index(
         if len(degrees) > 1:
             errors = []
             for k in degrees:
-                r = region2_index_loo(X, y, weights, below, k) - y
+                r = region2_index_loo(X, y, weights, below, k, start) - y
                 errors.append(float(np.sum(weights * r * r)) if np.isfinite(r).all() else np.inf)
             score_degree = degrees[int(np.argmin(errors))]
-    model = SingleIndex(score_degree=int(score_degree))
+    model = SingleIndex(score_degree=int(score_degree), start=start)
     if below is not None and len(below[1]):
         X1, y1, threshold = below
         model.set_params(censor_below=float(threshold))
@@ -393,6 +408,7 @@ def region2_index_loo(
     weights: NDArray[np.float64],
     below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None,
     score_degree: int,
+    start: dict[str, Any] | None = None,
 ) -> NDArray[np.float64]:
     """Leave-one-out predictions at ``X`` of :func:`region2_index` with the score of
     ``score_degree``, refitted in every fold (the region-1 runs ``below`` kept in every
@@ -402,7 +418,45 @@ def region2_index_loo(
         keep = np.arange(len(y)) != i
         if score_degree not in index_degrees(int(keep.sum()), X.shape[1]):
             continue
-        model = region2_index(X[keep], y[keep], weights[keep], below, score_degree)
+        model = region2_index(X[keep], y[keep], weights[keep], below, score_degree, start)
+        if model is not None:
+            out[i] = model.predict(X[i : i + 1])[0]
+    return out
+
+
+def region2_fixed_index(
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None,
+    score: dict[str, Any],
+) -> Surrogate | None:
+    """Region 2 as ``G(score(x))`` (:class:`SingleIndex` with the margin ``score`` given,
+    ``G`` monotone), the region-1 runs ``below`` censored as in :func:`region2_index`; ``None``
+    below the fewest runs of :func:`region2_index_usable` in one input (5)."""
+    from uq_surrogates.single_index import SingleIndex
+
+    if not region2_index_usable(len(y), 1):
+        return None
+    model = SingleIndex(score=score)
+    if below is not None and len(below[1]):
+        X1, y1, threshold = below
+        model.set_params(censor_below=float(threshold))
+        cap = np.minimum(np.asarray(y1, dtype=float), threshold)
+        X, y = np.vstack([X, X1]), np.concatenate([y, cap])
+        weights = np.concatenate([weights, np.ones(len(y1))])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return model.fit(X, y, sample_weight=weights)
+
+
+def region2_fixed_index_loo(X, y, weights, below, score) -> NDArray[np.float64]:
+    """Leave-one-out predictions at ``X`` of :func:`region2_fixed_index` (``G`` refitted
+    in every fold; the score, fitted by the classifier to every run, kept)."""
+    out = np.full(len(y), np.nan)
+    for i in range(len(y)):
+        keep = np.arange(len(y)) != i
+        model = region2_fixed_index(X[keep], y[keep], weights[keep], below, score)
         if model is not None:
             out[i] = model.predict(X[i : i + 1])[0]
     return out
@@ -416,6 +470,7 @@ def region2_choice(
     weights: NDArray[np.float64],
     gp_loo: str = "closed-form",
     below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None = None,
+    score: dict[str, Any] | None = None,
 ) -> str:
     """The region-2 model for ``region2_model = choice``: "quadratic", "square", "gp",
     "index", or "index-1" / "index-2" (the single index with a linear / quadratic score).
@@ -432,7 +487,10 @@ def region2_choice(
     surrogates' ``region2_loo``). ``"auto-index"`` adds the single-index surface of
     :func:`region2_index` (with the region-1 runs ``below``) to the three, with a linear
     and with a quadratic score ("index-1", "index-2"), each where every fold can fit it
-    (:func:`index_degrees`; refitted in every fold).
+    (:func:`index_degrees`; refitted in every fold). ``"auto-index-clf"``: as
+    ``"auto-index"`` with the classifier's ``score`` as one more start of the single
+    index's fits, and ``G`` of that score alone ("index-clf",
+    :func:`region2_fixed_index`) one more candidate.
     """
     from uq_surrogates.quadratic import QuadraticResponseSurface
 
@@ -444,14 +502,21 @@ def region2_choice(
     names = ["quadratic", "square"]
     if len(np.unique(X, axis=0)) - 1 >= 3:
         names.append("gp")
-    if choice == "auto-index":
+    start = score if choice == "auto-index-clf" else None
+    if choice in ("auto-index", "auto-index-clf"):
         names += [f"index-{k}" for k in index_degrees(len(y) - 1, X.shape[1])]
+    if choice == "auto-index-clf" and score is not None:
+        names.append("index-clf")
     errors = {}
     for name in names:
         if name == "gp":
             residuals = region2_gp_loo(X, y, gp_loo) - y
+        elif name == "index-clf":
+            residuals = region2_fixed_index_loo(X, y, weights, below, score) - y
+            if not np.isfinite(residuals).all():
+                continue
         elif name.startswith("index-"):
-            residuals = region2_index_loo(X, y, weights, below, int(name[-1])) - y
+            residuals = region2_index_loo(X, y, weights, below, int(name[-1]), start) - y
             if not np.isfinite(residuals).all():
                 continue
         else:

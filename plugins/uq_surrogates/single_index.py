@@ -25,6 +25,7 @@ from __future__ import annotations
 import functools
 import threading
 from collections import OrderedDict
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -164,6 +165,14 @@ class SingleIndex(Surrogate):
         censored run whose fitted ``G`` exceeds the level adds its excess to the score's
         least squares. A two-region fit passes its region-1 runs so, with the
         threshold: they place the score's low end (the boundary) without bending ``G``.
+    start
+        ``None`` (default) or a margin to start from (:func:`margin_score`'s table, e.g.
+        a change surface's classifier: the boundary is a level set of the margin of a
+        branch ``y = F(m(x))``): the least-squares direction of its values on the
+        score's features at the training points is one more start of the descent.
+    score
+        ``None`` (default) or a margin (the same table) that *is* the score: only ``G``
+        is fitted (an intercept and its slopes), ``score_degree`` unused.
 
     Attributes
     ----------
@@ -183,27 +192,40 @@ class SingleIndex(Surrogate):
     """
 
     def __init__(
-        self, score_degree: int = 1, n_knots: int | None = None, censor_below: float | None = None
+        self,
+        score_degree: int = 1,
+        n_knots: int | None = None,
+        censor_below: float | None = None,
+        start: dict[str, Any] | None = None,
+        score: dict[str, Any] | None = None,
     ) -> None:
         self.score_degree = score_degree
         self.n_knots = n_knots
         self.censor_below = censor_below
+        self.start = start
+        self.score = score
 
     def check_params(self) -> None:
         """``score_degree``: 1 or 2; ``n_knots``: ``None`` or an integer from 2 to 20;
-        ``censor_below``: ``None`` or a number."""
+        ``censor_below``: ``None`` or a number; ``start``, ``score``: ``None`` or a
+        margin table (:func:`margin_score`)."""
         as_int(self.score_degree, "surrogate.score_degree", low=1, high=2)
         as_optional(self.n_knots, as_int, "surrogate.n_knots", low=2, high=20)
         as_optional(self.censor_below, as_float, "surrogate.censor_below")
+        for name in ("start", "score"):
+            check_margin(getattr(self, name), f"surrogate.{name}")
 
     def _n_features(self, n_features: int) -> int:
         return len(monomial_powers(n_features, int(self.score_degree))) - 1
 
     def n_coefficients(self, n_features: int) -> int:
-        """Fewest points: the score's free coefficients (``p - 1``), an intercept, 2 slopes."""
-        return self._n_features(n_features) + 2
+        """Fewest points: the score's free coefficients (``p - 1``, none for a given
+        ``score``), an intercept, 2 slopes."""
+        return 3 if self.score is not None else self._n_features(n_features) + 2
 
     def _features(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        if self.score is not None:
+            return margin_score(self.score, X)[:, None]
         Z = (X - self.center_) / self.scale_
         return polynomial_features(Z, self.powers_)
 
@@ -226,7 +248,10 @@ class SingleIndex(Surrogate):
         self.center_ = X.mean(axis=0)
         scale = X.std(axis=0)
         self.scale_ = np.where(scale > 0, scale, 1.0)
-        self.powers_ = monomial_powers(d, int(self.score_degree))[1:]
+        fixed = self.score is not None
+        self.powers_ = monomial_powers(1 if fixed else d, 1 if fixed else int(self.score_degree))[
+            1:
+        ]
         F = self._features(X)
         self.fcenter_ = F.mean(axis=0)
         fscale = F.std(axis=0)
@@ -246,7 +271,16 @@ class SingleIndex(Surrogate):
         else:
             n_knots = int(self.n_knots)
         linear = np.flatnonzero(self.powers_.sum(axis=1) == 1)
-        self.theta_, self.training_sse_ = _fit_score(F, y, w, censored, cap, n_knots, linear)
+        if fixed:  # the margin is the score (increasing into the region): G alone
+            self.theta_ = np.ones(1)
+            self.training_sse_ = _Profile(F, y, w, censored, cap, n_knots)(self.theta_)[0]
+        else:
+            extra = None
+            if self.start is not None:  # the margin's direction on these features
+                extra = _start(F, margin_score(self.start, X), w)[None, :]
+            self.theta_, self.training_sse_ = _fit_score(
+                F, y, w, censored, cap, n_knots, linear, extra
+            )
         s = (F @ self.theta_)[~censored]
         self.knots_, self.intercept_, self.slopes_, _ = fit_monotone(
             s, y[~censored], w[~censored], n_knots
@@ -264,6 +298,51 @@ class SingleIndex(Surrogate):
     def index(self, X: ArrayLike) -> NDArray[np.float64]:
         """The fitted score ``s(x)`` (``G``'s argument) at ``X``."""
         return self._score(check_predict_data(self, X))
+
+
+MARGIN_KEYS = (
+    "log",
+    "reference",
+    "center",
+    "scale",
+    "powers",
+    "fcenter",
+    "fscale",
+    "direction",
+    "side",
+    "level",
+)
+
+
+def check_margin(value: object, field: str) -> None:
+    """Refuse (:class:`UQInputError`) what is neither ``None`` nor a margin table."""
+    if value is None:
+        return
+    if not isinstance(value, dict) or set(value) != set(MARGIN_KEYS):
+        raise UQInputError(
+            field, "is not a margin table", f"give None or a table of {', '.join(MARGIN_KEYS)}"
+        )
+
+
+def margin_score(margin: dict[str, Any], X: ArrayLike) -> NDArray[np.float64]:
+    """A classifier's signed margin at ``X`` (n, d): ``side (g(V) - level)``.
+
+    ``V = (U - center) / scale`` with ``U = log(X / reference)`` (``log`` true) or ``X``;
+    ``g`` the decision function ``direction . (f(V) - fcenter) / fscale`` on the monomials
+    ``f`` of exponents ``powers`` (no constant), or ``direction . V`` where ``powers`` is
+    ``None`` (a power-law boundary). The table of a change surface's classifier is its
+    ``classifier_margin()``.
+    """
+    X = np.asarray(X, dtype=float)
+    U = np.log(np.maximum(X, 1e-300) / np.asarray(margin["reference"])) if margin["log"] else X
+    V = (U - np.asarray(margin["center"])) / np.asarray(margin["scale"])
+    if margin["powers"] is None:
+        g = V @ np.asarray(margin["direction"])
+    else:
+        F = polynomial_features(V, np.asarray(margin["powers"]))[:, 1:]
+        F = (F - np.asarray(margin["fcenter"])) / np.asarray(margin["fscale"])
+        g = F @ np.asarray(margin["direction"])
+    return float(margin["side"]) * (g - float(margin["level"]))
 
 
 class _Profile:
@@ -448,10 +527,12 @@ _FITS_SIZE = 512
 _FITS_LOCK = threading.Lock()
 
 
-def _fit_key(F, y, w, censored, cap, n_knots, linear) -> bytes:
+def _fit_key(F, y, w, censored, cap, n_knots, linear, extra=None) -> bytes:
     parts = [np.asarray(F.shape, dtype=np.int64), F, y, w, censored]
-    extra = None if linear is None or len(linear) >= F.shape[1] else len(linear)  # as used
-    head = repr((float(cap), int(n_knots), extra))
+    if extra is not None:
+        parts += [np.asarray(extra.shape, dtype=np.int64), extra]
+    used = None if linear is None or len(linear) >= F.shape[1] else len(linear)  # as used
+    head = repr((float(cap), int(n_knots), used))
     return head.encode() + b"".join(np.ascontiguousarray(a).tobytes() for a in parts)
 
 
@@ -463,21 +544,23 @@ def _fit_score(
     cap: float,
     n_knots: int,
     linear: NDArray[np.int64] | None = None,
+    extra: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], float]:
     """Levenberg-Marquardt on the unit score ``theta`` (module docstring); (theta, SSE).
 
     ``linear``: the columns of ``F`` that are the linear features (the first ones), for a
-    quadratic score: the linear score's fit is then one more start. A fit to the same
-    inputs as one of the last :data:`_FITS_SIZE` is not made again (deterministic).
+    quadratic score: the linear score's fit is then one more start. ``extra``: more
+    starts (rows), after the least-squares ones. A fit to the same inputs as one of the
+    last :data:`_FITS_SIZE` is not made again (deterministic).
     """
-    key = _fit_key(F, y, w, censored, cap, n_knots, linear)
+    key = _fit_key(F, y, w, censored, cap, n_knots, linear, extra)
     with _FITS_LOCK:
         hit = _FITS.get(key)
         if hit is not None:
             _FITS.move_to_end(key)
     if hit is not None:
         return hit[0].copy(), hit[1]
-    theta, sse = _fit_score_uncached(F, y, w, censored, cap, n_knots, linear)
+    theta, sse = _fit_score_uncached(F, y, w, censored, cap, n_knots, linear, extra)
     with _FITS_LOCK:
         _FITS[key] = (theta.copy(), sse)
         while len(_FITS) > _FITS_SIZE:
@@ -485,7 +568,7 @@ def _fit_score(
     return theta, sse
 
 
-def _fit_score_uncached(F, y, w, censored, cap, n_knots, linear):
+def _fit_score_uncached(F, y, w, censored, cap, n_knots, linear, extra=None):
     """:func:`_fit_score` itself."""
     u = ~censored
     starts = [_start(F[u], y[u], w[u]), _start(F[u], y[u] * np.abs(y[u]), w[u])]
@@ -502,6 +585,12 @@ def _fit_score_uncached(F, y, w, censored, cap, n_knots, linear):
         # a deterministic scan of the sphere (unscrambled Sobol points, signs both ways)
         starts += list(_scan(F.shape[1]))
     best, evaluated = _best_starts(profile, np.array(starts), float(np.sum(w * y * y)))
+    for theta in [] if extra is None else list(extra):
+        # a given start is descended from too, whatever its SSE: the fit is then at least
+        # as good as without it (the same fit where it does no better)
+        starts.append(theta)
+        evaluated[len(starts) - 1] = profile(theta)
+        best.append(len(starts) - 1)
     fits = [_descend(F, w, profile, starts[i], u, evaluated[i]) for i in best]
     return min(fits, key=lambda f: f[1])
 

@@ -20,6 +20,7 @@ from uq_surrogates._validation import check_fit_data, check_region_params
 from uq_surrogates.change_point import search_level
 from uq_surrogates.quadratic import QuadraticResponseSurface
 from uq_surrogates.regions import (
+    CLASSIFIER_CHOICES,
     AnchoredObjective,
     ExtrapolationObjective,
     TwoRegionSurrogate,
@@ -172,7 +173,12 @@ class TwoRegionQuadratic(TwoRegionSurrogate):
     def check_params(self) -> None:
         """Finite threshold, fraction in (0, 1), non-negative anchor weight, a grid size."""
         check_region_params(self)
-        check_region2_model(self.region2_model)
+        if check_region2_model(self.region2_model) in CLASSIFIER_CHOICES:
+            raise UQInputError(
+                "surrogate.region2_model",
+                f"{self.region2_model!r} needs a classifier's score (change-surface only)",
+                'use "index" or "auto-index" here',
+            )
         check_region2_loo(self.region2_loo)
         check_acquisition(self.acquisition)
         check_bracket_budget(self.bracket_budget)
