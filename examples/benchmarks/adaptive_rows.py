@@ -153,6 +153,16 @@ INDEX_ROWS = [
         _VERSION_SPACE | {"fill_below": 1.0, "branch_level": True, "region2_model": model},
     )
     for model in ("auto-index", "index")
+] + [
+    # "auto-index" with the classifier's own margin: a start of the score and, with G
+    # alone fitted to it, one more candidate (labelled so that "auto-index" matches
+    # only the rows above)
+    (
+        _INDEX_LABEL.format("auto, index, classifier score") + ", fill first, branch level)",
+        "change-surface",
+        _VERSION_SPACE
+        | {"fill_below": 1.0, "branch_level": True, "region2_model": "auto-index-clf"},
+    )
 ]
 
 #: The best 2-D row (fill first, branch level) with a third of the suggested runs on the

@@ -353,7 +353,7 @@ def index_degrees(n: int, d: int) -> list[int]:
 def index_degree(choice: str) -> int | None:
     """The score degree a region-2 choice names: ``"index-1"`` 1, ``"index-2"`` 2,
     ``"index"`` ``None`` (chosen by :func:`region2_index`)."""
-    tail = choice.rsplit("-", 1)[1]
+    tail = choice.rsplit("-", 1)[-1]
     return int(tail) if choice.startswith("index-") and tail.isdigit() else None
 
 
@@ -438,7 +438,7 @@ def region2_fixed_index(
 
     if not region2_index_usable(len(y), 1):
         return None
-    model = SingleIndex(score=score)
+    model = SingleIndex(margin=score)
     if below is not None and len(below[1]):
         X1, y1, threshold = below
         model.set_params(censor_below=float(threshold))

@@ -170,7 +170,7 @@ class SingleIndex(Surrogate):
         a change surface's classifier: the boundary is a level set of the margin of a
         branch ``y = F(m(x))``): the least-squares direction of its values on the
         score's features at the training points is one more start of the descent.
-    score
+    margin
         ``None`` (default) or a margin (the same table) that *is* the score: only ``G``
         is fitted (an intercept and its slopes), ``score_degree`` unused.
 
@@ -197,22 +197,22 @@ class SingleIndex(Surrogate):
         n_knots: int | None = None,
         censor_below: float | None = None,
         start: dict[str, Any] | None = None,
-        score: dict[str, Any] | None = None,
+        margin: dict[str, Any] | None = None,
     ) -> None:
         self.score_degree = score_degree
         self.n_knots = n_knots
         self.censor_below = censor_below
         self.start = start
-        self.score = score
+        self.margin = margin
 
     def check_params(self) -> None:
         """``score_degree``: 1 or 2; ``n_knots``: ``None`` or an integer from 2 to 20;
-        ``censor_below``: ``None`` or a number; ``start``, ``score``: ``None`` or a
+        ``censor_below``: ``None`` or a number; ``start``, ``margin``: ``None`` or a
         margin table (:func:`margin_score`)."""
         as_int(self.score_degree, "surrogate.score_degree", low=1, high=2)
         as_optional(self.n_knots, as_int, "surrogate.n_knots", low=2, high=20)
         as_optional(self.censor_below, as_float, "surrogate.censor_below")
-        for name in ("start", "score"):
+        for name in ("start", "margin"):
             check_margin(getattr(self, name), f"surrogate.{name}")
 
     def _n_features(self, n_features: int) -> int:
@@ -220,12 +220,12 @@ class SingleIndex(Surrogate):
 
     def n_coefficients(self, n_features: int) -> int:
         """Fewest points: the score's free coefficients (``p - 1``, none for a given
-        ``score``), an intercept, 2 slopes."""
-        return 3 if self.score is not None else self._n_features(n_features) + 2
+        ``margin``), an intercept, 2 slopes."""
+        return 3 if self.margin is not None else self._n_features(n_features) + 2
 
     def _features(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
-        if self.score is not None:
-            return margin_score(self.score, X)[:, None]
+        if self.margin is not None:
+            return margin_score(self.margin, X)[:, None]
         Z = (X - self.center_) / self.scale_
         return polynomial_features(Z, self.powers_)
 
@@ -248,10 +248,9 @@ class SingleIndex(Surrogate):
         self.center_ = X.mean(axis=0)
         scale = X.std(axis=0)
         self.scale_ = np.where(scale > 0, scale, 1.0)
-        fixed = self.score is not None
-        self.powers_ = monomial_powers(1 if fixed else d, 1 if fixed else int(self.score_degree))[
-            1:
-        ]
+        fixed = self.margin is not None
+        degree = 1 if fixed else int(self.score_degree)
+        self.powers_ = monomial_powers(1 if fixed else d, degree)[1:]  # no constant
         F = self._features(X)
         self.fcenter_ = F.mean(axis=0)
         fscale = F.std(axis=0)

@@ -46,17 +46,17 @@ def test_the_given_margin_recovers_the_branch_with_g_alone():
     X, y = region2_sample(16, seed=10)
     Xt, yt = region2_sample(300, seed=3)
     assert np.allclose(margin_score(TRUE, X), margin(X))
-    given = SingleIndex(score=TRUE).fit(X, y)
+    given = SingleIndex(margin=TRUE).fit(X, y)
     assert given.n_coefficients(2) == 3 and np.array_equal(given.theta_, [1.0])
     # the bend (range 0.34-2.0) to 0.025 from 16 runs, G's 6 knots the only parameters
     assert rmse(given, Xt, yt) < 0.03
     # the margin's scale does not matter (it is standardized) ...
-    scaled = SingleIndex(score=table([3.2, -1.8], -1.6)).fit(X, y)
+    scaled = SingleIndex(margin=table([3.2, -1.8], -1.6)).fit(X, y)
     assert np.allclose(scaled.predict(Xt), given.predict(Xt), rtol=0, atol=1e-12)
     # ... its direction does: rotated by 0.4 rad the fit is 10 times worse
     c, s = np.cos(0.4), np.sin(0.4)
     rotated = table([1.6 * c + 0.9 * s, 1.6 * s - 0.9 * c], -0.8)
-    assert rmse(SingleIndex(score=rotated).fit(X, y), Xt, yt) > 10 * rmse(given, Xt, yt)
+    assert rmse(SingleIndex(margin=rotated).fit(X, y), Xt, yt) > 10 * rmse(given, Xt, yt)
 
 
 def test_a_start_is_descended_from_so_the_fit_is_never_worse():
@@ -73,8 +73,8 @@ def test_a_start_is_descended_from_so_the_fit_is_never_worse():
 
 
 def test_margin_tables_are_checked():
-    with pytest.raises(UQInputError, match="surrogate.score"):
-        SingleIndex(score={"direction": [1.0]}).fit(*region2_sample(10, seed=1))
+    with pytest.raises(UQInputError, match="surrogate.margin"):
+        SingleIndex(margin={"direction": [1.0]}).fit(*region2_sample(10, seed=1))
     with pytest.raises(UQInputError, match="surrogate.start"):
         SingleIndex(start=lambda X: X[:, 0]).fit(*region2_sample(10, seed=1))
 
@@ -107,7 +107,7 @@ def test_change_surface_with_the_classifier_score_stores_clones_and_repeats(mode
     s = _fit(model, X, y)
     assert isinstance(s.models_[1], SingleIndex)
     if model == "index-clf":  # the classifier's margin is the score: G alone
-        assert s.models_[1].score is not None and s.models_[1].n_coefficients(2) == 3
+        assert s.models_[1].margin is not None and s.models_[1].n_coefficients(2) == 3
     Xt = lhs(200, 2, 12)
     back = Surrogate.from_dict(json.loads(json.dumps(s.to_dict())))
     assert np.array_equal(back.predict(Xt), s.predict(Xt))
