@@ -66,8 +66,6 @@ from uqcore.options import as_bool, as_choice, as_float, as_int
 from uqcore.surrogate import Surrogate
 
 BOUNDARIES = ("power-law", "classifier")
-
-
 CLASSIFIERS = ("logistic", "svm")
 COMMITTEES = ("bootstrap", "version-space")
 #: Version-space samples whose statistics give the interval's boundary range.
