@@ -253,7 +253,7 @@ def _compiled_loop(
     u_y[:, 0] += sa.D[:, 0]
     MT = np.ascontiguousarray(np.block([[M_new, sa.Bn], [M_y + sa.Cy @ M_new, u_y]]))
     zh, fh = state[0], state[1]
-    stats = np.zeros(5, dtype=np.int64)
+    stats = np.zeros(4, dtype=np.int64)
     lin = substep_load == "linear"
     args = (MT, pn, n_blk, zh[0], fh[0], smp, cpl, win)
     if loop_kernel.VERSION == 1:

@@ -82,9 +82,8 @@ LOOP_FASTMATH = FASTMATH - {"reassoc"}
 VERSION = 2
 
 #: Lane counts summed over the calls of :func:`march_chunk2` (a profile, not a result):
-#: lanes of the tiles in corrector passes, of those still open, Hamming lanes, RK4 lanes,
-#: and the lanes the corrector passes run over (from a pass's first open lane to its last).
-STATS = np.zeros(5, dtype=np.int64)
+#: lanes run in corrector passes, of those still open, Hamming lanes, RK4 lanes.
+STATS = np.zeros(4, dtype=np.int64)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
@@ -422,7 +421,7 @@ def march_chunk(MT, pn, n_blk, z_init, f_init, smp, cpl, win, blocked=False, sta
     the same bits).
     """
     if stats is None:
-        stats = np.zeros(5, dtype=np.int64)
+        stats = np.zeros(4, dtype=np.int64)
     r = cpl.D.shape[0]
     g0 = (np.zeros((r if linear else 0, TILE)), np.zeros((r if linear else 0, TILE)))
     bk = (*_NO_BLOCK, stats, *g0)
@@ -849,7 +848,7 @@ def march_chunk2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, stats, linear=Fal
     """:func:`march_chunk` with the structural substep generated for the mode count
     (:mod:`uq_deltawing.struct_kernel`; up to :data:`~uq_deltawing.struct_kernel.MAX_MODES`
     modes, :func:`march_chunk` above that): allocates the tile state (one flat array, see
-    :func:`uq_deltawing.struct_kernel.layout`) and runs :func:`_march2`; ``stats`` (5,)
+    :func:`uq_deltawing.struct_kernel.layout`) and runs :func:`_march2`; ``stats`` (4,)
     int64 accumulates the lane counts of the profile (:data:`STATS`); ``linear`` as in
     :func:`march_chunk` (the passes read the load from the tile state's ``G0`` rows, which
     the loop sets per substep)."""
@@ -1072,17 +1071,11 @@ def _march2(MT, pn, n_blk, z_init, f_init, smp, cpl, win, H, HL, P, S, Fl, K, ro
                             n_open += 1
                     stats[2] += n_open
                     it = 0
-                    b0, b1 = 0, W  # the passes run from the first open lane to the last
                     while it < max_sub and n_open > 0:
-                        while done[b0]:  # the lanes outside are done: left unchanged
-                            b0 += 1
-                        while done[b1 - 1]:
-                            b1 -= 1
                         it += 1
                         stats[0] += W
                         stats[1] += n_open
-                        stats[4] += b1 - b0
-                        n_open = sk.correct(S, Fl, K, tol, b0, b1, dims)
+                        n_open = sk.correct(S, Fl, K, tol, W, dims)
                     if it > used:
                         used = it
                 # the final value, the new derivative, the history renamed or shifted

@@ -171,12 +171,7 @@ class _Gen:
             )
 
     def compile(
-        self,
-        name: str,
-        args: str,
-        head: tuple[str, ...] = (),
-        tail: tuple[str, ...] = (),
-        start: str = "",
+        self, name: str, args: str, head: tuple[str, ...] = (), tail: tuple[str, ...] = ()
     ) -> Callable:
         """The function ``name(args)``: the loop over samples of :attr:`lines`, inlined in
         the caller; with :meth:`variant`, one compiled function per variant (not inlined:
@@ -198,7 +193,7 @@ class _Gen:
                     f"        {name}_{i}(S, Fl, K, W)",
                 ]
         else:
-            body = [*hoist, f"    for b in range({start}W):", *self.lines]
+            body = [*hoist, "    for b in range(W):", *self.lines]
         src = "\n".join([f"def {name}({args}):", *head, *body, *tail])
         exec(compile(src + "\n", f"<uq_deltawing.struct_kernel.{name}>", "exec"), ns)  # noqa: S102
         return ns[name]
@@ -217,10 +212,9 @@ def predict(S, Fl, K, W, dims, rot):  # noqa: ANN001
     raise NotImplementedError
 
 
-def correct(S, Fl, K, tol, B, W, dims):  # noqa: ANN001
-    """One corrector pass for the samples B..W-1 not ``done``: counts it in ``NP``,
-    updates ``zc`` and ``force_old``, marks the converged ones done; returns how many are
-    not. The samples outside B..W-1 must be done (the pass would leave them unchanged)."""
+def correct(S, Fl, K, tol, W, dims):  # noqa: ANN001
+    """One corrector pass for the samples not ``done``: counts it in ``NP``, updates
+    ``zc`` and ``force_old``, marks the converged ones done; returns how many are not."""
     raise NotImplementedError
 
 
@@ -274,7 +268,7 @@ def _ol_predict(S, Fl, K, W, dims, rot):  # noqa: ANN001
 
 
 @overload(correct, inline="always")
-def _ol_correct(S, Fl, K, tol, B, W, dims):  # noqa: ANN001
+def _ol_correct(S, Fl, K, tol, W, dims):  # noqa: ANN001
     g = _Gen(len(dims))
     n = g.n
     g.sample()
@@ -295,8 +289,8 @@ def _ol_correct(S, Fl, K, tol, B, W, dims):  # noqa: ANN001
         )
     g.add("dn = dn or not ch > tol * sz", f"{g.fl('done')} = dn", "n_open += 0 if dn else 1")
     return g.compile(
-        "correct_impl", "S, Fl, K, tol, B, W, dims", head=("    n_open = 0",),
-        tail=("    return n_open",), start="B, ",
+        "correct_impl", "S, Fl, K, tol, W, dims", head=("    n_open = 0",),
+        tail=("    return n_open",),
     )  # fmt: skip
 
 
