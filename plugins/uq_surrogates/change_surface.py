@@ -40,6 +40,7 @@ from uq_surrogates.logistic import logistic_classifier
 from uq_surrogates.quadratic import QuadraticResponseSurface, monomial_powers, polynomial_features
 from uq_surrogates.regions import (
     AUTO_CHOICES,
+    CLASSIFIER_AUTO,
     CLASSIFIER_CHOICES,
     AnchoredObjective,
     ExtrapolationObjective,
@@ -317,6 +318,30 @@ class ChangeSurface(TwoRegionSurrogate):
             "side": float(self.side_),
             "level": float(self.level_),
         }
+
+    def fold_margins(
+        self, X: NDArray[np.float64], y: NDArray[np.float64], runs: NDArray[np.intp]
+    ) -> list[dict[str, Any] | None]:
+        """The classifier's margin (:meth:`classifier_margin`) refitted without each of
+        ``runs`` in turn: this surface's own boundary fit, same options, on the other runs
+        (region 2 by the plain polynomial, which the margin does not depend on; ``None``
+        where the runs left give no two-region fit)."""
+        from sklearn.base import clone
+
+        out: list[dict[str, Any] | None] = []
+        for i in runs:
+            keep = np.arange(len(y)) != i
+            fold = clone(self).set_params(region2_model="quadratic", branch_level=False)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    fold.fit(X[keep], y[keep])
+            except UQInputError:
+                out.append(None)
+                continue
+            two = getattr(fold, "direction_", None) is not None and hasattr(fold, "level_")
+            out.append(fold.classifier_margin() if two else None)
+        return out
 
     def _signed_score(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
         branch = getattr(self, "branch_", None)
@@ -669,6 +694,9 @@ class ChangeSurface(TwoRegionSurrogate):
         else:
             Xa, wa = np.empty((0, d)), np.empty(0)
         score = self.classifier_margin() if self.region2_model in CLASSIFIER_CHOICES else None
+        fold_scores = None
+        if self.region2_model == "auto-index-clf-refit":
+            fold_scores = self.fold_margins(X, y, np.flatnonzero(region2))
         models = []
         for k, (name, params) in enumerate(specs):
             mask = region2 if k else ~region2
@@ -681,7 +709,9 @@ class ChangeSurface(TwoRegionSurrogate):
             if k == 1 and choice in AUTO_CHOICES and name == "quadratic":
                 degree = fallback_degree(len(yk), d, int(params.get("degree", 2)))
                 below = (X[~region2], y[~region2], self.threshold_)
-                choice = region2_choice(choice, degree, Xk, yk, wk, self.region2_loo, below, score)
+                choice = region2_choice(
+                    choice, degree, Xk, yk, wk, self.region2_loo, below, score, fold_scores
+                )
             if k == 1 and choice == "gp" and len(np.unique(Xk, axis=0)) >= 2:
                 models.append(region2_gp(Xk, yk))
                 continue
@@ -693,7 +723,7 @@ class ChangeSurface(TwoRegionSurrogate):
                     continue
             elif k == 1 and choice.startswith("index"):
                 below = (X[~region2], y[~region2], self.threshold_)
-                start = score if self.region2_model == "auto-index-clf" else None
+                start = score if self.region2_model in CLASSIFIER_AUTO else None
                 index = region2_index(Xk, yk, wk, below, index_degree(choice), start)
                 if index is not None:  # else (too few runs) the regional polynomial
                     models.append(index)

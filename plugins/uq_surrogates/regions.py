@@ -15,6 +15,7 @@ their weights sum to ``anchor_weight`` (1 = one training point, exactly the pape
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from math import comb, floor
 from typing import Any
 
@@ -187,12 +188,16 @@ REGION2_MODELS = (
     "auto-index",
     "index-clf",
     "auto-index-clf",
+    "auto-index-clf-refit",
 )
 #: the choices that compare models by leave-one-out: "auto-index" offers the single index
 #: too, "auto-index-clf" also the single index of the classifier's own score
-AUTO_CHOICES = ("auto", "auto-index", "auto-index-clf")
+#: ("auto-index-clf-refit": its folds with the classifier refitted without the left-out run)
+AUTO_CHOICES = ("auto", "auto-index", "auto-index-clf", "auto-index-clf-refit")
 #: the choices that need a classifier's score (change surfaces only)
-CLASSIFIER_CHOICES = ("index-clf", "auto-index-clf")
+CLASSIFIER_CHOICES = ("index-clf", "auto-index-clf", "auto-index-clf-refit")
+#: the choices that offer the classifier's score as a start and as the "index-clf" candidate
+CLASSIFIER_AUTO = ("auto-index-clf", "auto-index-clf-refit")
 ACQUISITIONS = ("boundary", "exceedance")
 
 
@@ -450,13 +455,31 @@ def region2_fixed_index(
         return model.fit(X, y, sample_weight=weights)
 
 
-def region2_fixed_index_loo(X, y, weights, below, score) -> NDArray[np.float64]:
+def region2_fixed_index_loo(
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None,
+    score: dict[str, Any],
+    fold_scores: Sequence[dict[str, Any] | None] | None = None,
+) -> NDArray[np.float64]:
     """Leave-one-out predictions at ``X`` of :func:`region2_fixed_index` (``G`` refitted
-    in every fold; the score, fitted by the classifier to every run, kept)."""
+    in every fold).
+
+    Without ``fold_scores`` the score, fitted by the classifier to every run, is kept in
+    every fold. With them, fold ``i < len(fold_scores)`` uses ``fold_scores[i]`` (the
+    classifier refitted without run ``i``; ``None``: no two-region fit without it, the
+    prediction ``nan``), and the points past them (anchors, not runs) keep ``score``.
+    """
     out = np.full(len(y), np.nan)
     for i in range(len(y)):
         keep = np.arange(len(y)) != i
-        model = region2_fixed_index(X[keep], y[keep], weights[keep], below, score)
+        fold = score
+        if fold_scores is not None and i < len(fold_scores):
+            fold = fold_scores[i]
+            if fold is None:
+                continue
+        model = region2_fixed_index(X[keep], y[keep], weights[keep], below, fold)
         if model is not None:
             out[i] = model.predict(X[i : i + 1])[0]
     return out
@@ -471,6 +494,7 @@ def region2_choice(
     gp_loo: str = "closed-form",
     below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None = None,
     score: dict[str, Any] | None = None,
+    fold_scores: Sequence[dict[str, Any] | None] | None = None,
 ) -> str:
     """The region-2 model for ``region2_model = choice``: "quadratic", "square", "gp",
     "index", or "index-1" / "index-2" (the single index with a linear / quadratic score).
@@ -490,7 +514,10 @@ def region2_choice(
     (:func:`index_degrees`; refitted in every fold). ``"auto-index-clf"``: as
     ``"auto-index"`` with the classifier's ``score`` as one more start of the single
     index's fits, and ``G`` of that score alone ("index-clf",
-    :func:`region2_fixed_index`) one more candidate.
+    :func:`region2_fixed_index`) one more candidate, its folds keeping ``score``.
+    ``"auto-index-clf-refit"``: the same, the "index-clf" candidate's folds with the
+    classifier's score refitted without the left-out run (``fold_scores``, see
+    :func:`region2_fixed_index_loo`; without them, as ``"auto-index-clf"``).
     """
     from uq_surrogates.quadratic import QuadraticResponseSurface
 
@@ -502,17 +529,19 @@ def region2_choice(
     names = ["quadratic", "square"]
     if len(np.unique(X, axis=0)) - 1 >= 3:
         names.append("gp")
-    start = score if choice == "auto-index-clf" else None
-    if choice in ("auto-index", "auto-index-clf"):
+    start = score if choice in CLASSIFIER_AUTO else None
+    if choice != "auto":
         names += [f"index-{k}" for k in index_degrees(len(y) - 1, X.shape[1])]
-    if choice == "auto-index-clf" and score is not None:
+    if choice in CLASSIFIER_AUTO and score is not None:
         names.append("index-clf")
     errors = {}
     for name in names:
         if name == "gp":
             residuals = region2_gp_loo(X, y, gp_loo) - y
         elif name == "index-clf":
-            residuals = region2_fixed_index_loo(X, y, weights, below, score) - y
+            assert score is not None
+            folds = fold_scores if choice == "auto-index-clf-refit" else None
+            residuals = region2_fixed_index_loo(X, y, weights, below, score, folds) - y
             if not np.isfinite(residuals).all():
                 continue
         elif name.startswith("index-"):

@@ -1,4 +1,4 @@
-"""The single index of the classifier's own margin: "index-clf" and "auto-index-clf"."""
+"""The single index of the classifier's own margin: "index-clf" and "auto-index-clf" (-refit)."""
 
 from __future__ import annotations
 
@@ -101,7 +101,7 @@ def test_classifier_margin_is_the_surface_boundary():
     assert np.allclose(m, s.side_ * (s._decision(s._coords(Xt)) - s.level_), atol=1e-12)
 
 
-@pytest.mark.parametrize("model", ["index-clf", "auto-index-clf"])
+@pytest.mark.parametrize("model", ["index-clf", "auto-index-clf", "auto-index-clf-refit"])
 def test_change_surface_with_the_classifier_score_stores_clones_and_repeats(model):
     X, y = _two_region_data()
     s = _fit(model, X, y)
@@ -130,3 +130,37 @@ def test_auto_index_clf_offers_the_classifier_score_and_one_d_refuses_it():
     x = np.linspace(0.0, 2.0, 9)[:, None]
     with pytest.raises(UQInputError, match="region2_model"):
         TwoRegionQuadratic(region2_model="index-clf").fit(x, np.maximum(x[:, 0] - 1, 0))
+
+
+def test_refit_folds_use_each_folds_own_margin():
+    X, y = region2_sample(12, seed=10)
+    w = np.ones(len(y))
+    c, s = np.cos(0.4), np.sin(0.4)
+    rotated = table([1.6 * c + 0.9 * s, 1.6 * s - 0.9 * c], -0.8)
+    kept = region2_choice("auto-index-clf", 2, X, y, w, score=TRUE)
+    assert kept == "index-clf"
+    # folds given the same margin: the kept comparison's choice
+    same = [TRUE] * len(y)
+    assert region2_choice("auto-index-clf-refit", 2, X, y, w, score=TRUE, fold_scores=same) == kept
+    # folds whose refitted margin is off by 0.4 rad: the candidate is judged by them, not taken
+    off = [rotated] * len(y)
+    assert region2_choice("auto-index-clf-refit", 2, X, y, w, score=TRUE, fold_scores=off) != kept
+    # "auto-index-clf" ignores fold margins (its merged numbers stay reproducible)
+    assert region2_choice("auto-index-clf", 2, X, y, w, score=TRUE, fold_scores=off) == kept
+
+
+def test_fold_margins_are_the_surface_refitted_without_the_run():
+    X, y = _two_region_data()
+    s = _fit("auto-index-clf-refit", X, y)
+    runs = np.flatnonzero(y > s.threshold_)[:3]
+    folds = s.fold_margins(X, y, runs)
+    Xt = lhs(300, 2, 4)
+    full = margin_score(s.classifier_margin(), Xt)
+    moved = 0
+    for i, fold in zip(runs, folds):
+        keep = np.arange(len(y)) != i
+        alone = _fit("quadratic", X[keep], y[keep])
+        assert fold is not None
+        assert np.allclose(margin_score(fold, Xt), margin_score(alone.classifier_margin(), Xt))
+        moved += not np.allclose(margin_score(fold, Xt), full, atol=1e-6)
+    assert moved >= 1  # leaving a run out does move the margin
