@@ -414,16 +414,22 @@ def region2_index_loo(
     below: tuple[NDArray[np.float64], NDArray[np.float64], float] | None,
     score_degree: int,
     start: dict[str, Any] | None = None,
+    fold_starts: Sequence[dict[str, Any] | None] | None = None,
 ) -> NDArray[np.float64]:
     """Leave-one-out predictions at ``X`` of :func:`region2_index` with the score of
     ``score_degree``, refitted in every fold (the region-1 runs ``below`` kept in every
-    fold; ``nan`` where a fold has too few points for it)."""
+    fold; ``nan`` where a fold has too few points for it). With ``fold_starts``, fold
+    ``i < len(fold_starts)`` starts from ``fold_starts[i]`` (the classifier refitted
+    without run ``i``; ``None``: no start), the points past them from ``start``."""
     out = np.full(len(y), np.nan)
     for i in range(len(y)):
         keep = np.arange(len(y)) != i
         if score_degree not in index_degrees(int(keep.sum()), X.shape[1]):
             continue
-        model = region2_index(X[keep], y[keep], weights[keep], below, score_degree, start)
+        fold = start
+        if fold_starts is not None and i < len(fold_starts):
+            fold = fold_starts[i]
+        model = region2_index(X[keep], y[keep], weights[keep], below, score_degree, fold)
         if model is not None:
             out[i] = model.predict(X[i : i + 1])[0]
     return out
@@ -515,9 +521,10 @@ def region2_choice(
     ``"auto-index"`` with the classifier's ``score`` as one more start of the single
     index's fits, and ``G`` of that score alone ("index-clf",
     :func:`region2_fixed_index`) one more candidate, its folds keeping ``score``.
-    ``"auto-index-clf-refit"``: the same, the "index-clf" candidate's folds with the
-    classifier's score refitted without the left-out run (``fold_scores``, see
-    :func:`region2_fixed_index_loo`; without them, as ``"auto-index-clf"``).
+    ``"auto-index-clf-refit"``: the same, every fold's use of the classifier's score
+    (the "index-clf" candidate's score, the other single indices' start) with the score
+    refitted without the left-out run (``fold_scores``, see :func:`region2_fixed_index_loo`
+    and :func:`region2_index_loo`; without them, as ``"auto-index-clf"``).
     """
     from uq_surrogates.quadratic import QuadraticResponseSurface
 
@@ -545,7 +552,9 @@ def region2_choice(
             if not np.isfinite(residuals).all():
                 continue
         elif name.startswith("index-"):
-            residuals = region2_index_loo(X, y, weights, below, int(name[-1]), start) - y
+            folds = fold_scores if choice == "auto-index-clf-refit" else None
+            k = int(name[-1])
+            residuals = region2_index_loo(X, y, weights, below, k, start, folds) - y
             if not np.isfinite(residuals).all():
                 continue
         else:

@@ -11,7 +11,7 @@ from sklearn.base import clone
 from test_single_index import lhs, margin, region2_sample, saturating
 from uq_surrogates.change_surface import ChangeSurface
 from uq_surrogates.quadratic import monomial_powers
-from uq_surrogates.regions import check_region2_model, region2_choice
+from uq_surrogates.regions import check_region2_model, region2_choice, region2_index_loo
 from uq_surrogates.single_index import SingleIndex, margin_score
 from uq_surrogates.two_region import TwoRegionQuadratic
 
@@ -164,3 +164,15 @@ def test_fold_margins_are_the_surface_refitted_without_the_run():
         assert np.allclose(margin_score(fold, Xt), margin_score(alone.classifier_margin(), Xt))
         moved += not np.allclose(margin_score(fold, Xt), full, atol=1e-6)
     assert moved >= 1  # leaving a run out does move the margin
+
+
+def test_refit_folds_start_the_single_index_from_each_folds_margin():
+    X, y = region2_sample(12, seed=13)
+    w = np.ones(len(y))
+    plain = region2_index_loo(X, y, w, None, 1)
+    started = region2_index_loo(X, y, w, None, 1, TRUE)
+    assert not np.array_equal(started, plain)  # the start matters on these runs
+    # fold starts of None: no start in any fold, whatever the start of the whole fit
+    none = region2_index_loo(X, y, w, None, 1, TRUE, [None] * len(y))
+    assert np.array_equal(none, plain)
+    assert np.array_equal(region2_index_loo(X, y, w, None, 1, None, [TRUE] * len(y)), started)
