@@ -132,7 +132,11 @@ class ChangeSurface(TwoRegionSurrogate):
         quadratic, the square or the Gaussian process by leave-one-out), ``"index"`` (the
         ``single-index`` surrogate, a nondecreasing function of a linear or quadratic
         score, with 3 or more region-2 runs per input) or ``"auto-index"`` (``"auto"``
-        with the single index among its candidates).
+        with the single index among its candidates); ``"index-clf"`` (the classifier's
+        margin as the single index's score), ``"auto-index-clf"`` (``"auto-index"`` with
+        it as one more candidate, its folds keeping the margin) or
+        ``"auto-index-clf-refit"`` (the same, its folds refitting the classifier without
+        the left-out run).
     acquisition
         ``"boundary"`` (default) or ``"exceedance"``: what :meth:`suggest` targets, as in
         :class:`~uq_surrogates.two_region.TwoRegionQuadratic`.
