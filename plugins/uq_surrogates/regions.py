@@ -480,11 +480,11 @@ def region2_fixed_index_loo(
     out = np.full(len(y), np.nan)
     for i in range(len(y)):
         keep = np.arange(len(y)) != i
-        fold = score
+        fold: dict[str, Any] | None = score
         if fold_scores is not None and i < len(fold_scores):
             fold = fold_scores[i]
-            if fold is None:
-                continue
+        if fold is None:
+            continue
         model = region2_fixed_index(X[keep], y[keep], weights[keep], below, fold)
         if model is not None:
             out[i] = model.predict(X[i : i + 1])[0]
