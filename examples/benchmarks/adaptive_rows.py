@@ -162,7 +162,16 @@ INDEX_ROWS = [
         "change-surface",
         _VERSION_SPACE
         | {"fill_below": 1.0, "branch_level": True, "region2_model": "auto-index-clf"},
-    )
+    ),
+    # the same, its leave-one-out folds refitting the classifier without the left-out
+    # run ("auto-index-clf-refit"; labelled so that "classifier score" matches the row above
+    # only)
+    (
+        _INDEX_LABEL.format("auto, index, classifier folds") + ", fill first, branch level)",
+        "change-surface",
+        _VERSION_SPACE
+        | {"fill_below": 1.0, "branch_level": True, "region2_model": "auto-index-clf-refit"},
+    ),
 ]
 
 #: The best 2-D row (fill first, branch level) with a third of the suggested runs on the
