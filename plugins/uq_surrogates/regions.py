@@ -395,7 +395,15 @@ def region2_index(
                 r = region2_index_loo(X, y, weights, below, k, start) - y
                 errors.append(float(np.sum(weights * r * r)) if np.isfinite(r).all() else np.inf)
             score_degree = degrees[int(np.argmin(errors))]
-    model = SingleIndex(score_degree=int(score_degree), start=start)
+    return _fit_censored(
+        SingleIndex(score_degree=int(score_degree), start=start), X, y, weights, below
+    )
+
+
+def _fit_censored(model: Surrogate, X, y, weights, below) -> Surrogate:
+    """``model`` fitted to region 2's runs and, with ``below = (X1, y1, threshold)``, the
+    region-1 runs censored at the threshold (``censor_below``: they say only that the
+    branch is below it there)."""
     if below is not None and len(below[1]):
         X1, y1, threshold = below
         model.set_params(censor_below=float(threshold))
@@ -421,18 +429,13 @@ def region2_index_loo(
     fold; ``nan`` where a fold has too few points for it). With ``fold_starts``, fold
     ``i < len(fold_starts)`` starts from ``fold_starts[i]`` (the classifier refitted
     without run ``i``; ``None``: no start), the points past them from ``start``."""
-    out = np.full(len(y), np.nan)
-    for i in range(len(y)):
-        keep = np.arange(len(y)) != i
-        if score_degree not in index_degrees(int(keep.sum()), X.shape[1]):
-            continue
-        fold = start
-        if fold_starts is not None and i < len(fold_starts):
-            fold = fold_starts[i]
-        model = region2_index(X[keep], y[keep], weights[keep], below, score_degree, fold)
-        if model is not None:
-            out[i] = model.predict(X[i : i + 1])[0]
-    return out
+    if score_degree not in index_degrees(len(y) - 1, X.shape[1]):
+        return np.full(len(y), np.nan)
+
+    def fit(keep, fold):
+        return region2_index(X[keep], y[keep], weights[keep], below, score_degree, fold)
+
+    return _fold_predictions(X, fit, start, fold_starts, skip_none=False)
 
 
 def region2_fixed_index(
@@ -449,16 +452,7 @@ def region2_fixed_index(
 
     if not region2_index_usable(len(y), 1):
         return None
-    model = SingleIndex(margin=score)
-    if below is not None and len(below[1]):
-        X1, y1, threshold = below
-        model.set_params(censor_below=float(threshold))
-        cap = np.minimum(np.asarray(y1, dtype=float), threshold)
-        X, y = np.vstack([X, X1]), np.concatenate([y, cap])
-        weights = np.concatenate([weights, np.ones(len(y1))])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return model.fit(X, y, sample_weight=weights)
+    return _fit_censored(SingleIndex(margin=score), X, y, weights, below)
 
 
 def region2_fixed_index_loo(
@@ -477,15 +471,26 @@ def region2_fixed_index_loo(
     classifier refitted without run ``i``; ``None``: no two-region fit without it, the
     prediction ``nan``), and the points past them (anchors, not runs) keep ``score``.
     """
-    out = np.full(len(y), np.nan)
-    for i in range(len(y)):
-        keep = np.arange(len(y)) != i
-        fold: dict[str, Any] | None = score
-        if fold_scores is not None and i < len(fold_scores):
-            fold = fold_scores[i]
-        if fold is None:
+
+    def fit(keep, fold):
+        return region2_fixed_index(X[keep], y[keep], weights[keep], below, fold)
+
+    return _fold_predictions(X, fit, score, fold_scores, skip_none=True)
+
+
+def _fold_predictions(X, fit, common, per_fold, skip_none: bool) -> NDArray[np.float64]:
+    """Leave-one-out predictions at ``X``: fold ``i`` is ``fit(keep, score)`` on the other
+    points, ``score`` the fold's own ``per_fold[i]`` where given (``i < len(per_fold)``),
+    else ``common``; ``nan`` where the fit is ``None`` (too few points) or, with
+    ``skip_none``, the fold's score is ``None``."""
+    out = np.full(len(X), np.nan)
+    for i in range(len(X)):
+        fold = common
+        if per_fold is not None and i < len(per_fold):
+            fold = per_fold[i]
+        if skip_none and fold is None:
             continue
-        model = region2_fixed_index(X[keep], y[keep], weights[keep], below, fold)
+        model = fit(np.arange(len(X)) != i, fold)
         if model is not None:
             out[i] = model.predict(X[i : i + 1])[0]
     return out

@@ -365,22 +365,9 @@ class _Profile:
         self.A[:, 0] = self.r_u
         self.A[:, 1] = -self.r_u
         self.diagonal = np.arange(n_knots) * (n_knots + 1)  # flat indices of C's diagonal
-        self.above = self.diagonal[:-1] + 1  # C[j, j + 1]
+        self.above = self.diagonal[:-1] + 1  # C[j, j + 1] (sse_many's batched hats)
         self.below = self.diagonal[:-1] + n_knots  # C[j + 1, j]
         self.maxiter = 50 * (n_knots + 2)
-
-    def hats(self, knots: NDArray[np.float64]) -> NDArray[np.float64]:
-        """:func:`_hat_coefficients` of ``knots``."""
-        m = self.m
-        inv = 1.0 / (knots[1:] - knots[:-1])
-        C = np.zeros(m * m)
-        C[self.above] = inv
-        C[self.below] = inv
-        diag = np.zeros(m)
-        diag[1:] -= inv
-        diag[:-1] -= inv
-        C[self.diagonal] = diag
-        return C.reshape(m, m)
 
     def __call__(
         self, theta: NDArray[np.float64]
@@ -401,14 +388,11 @@ class _Profile:
         q = np.interp(self.grid, self.positions, order)
         span = hi - lo
         knots = q[0] + np.maximum.accumulate(q - q[0] + self.ties * span)
-        C = self.hats(knots)
+        C = _hat_coefficients(knots)
         relu = np.maximum(s[:, None] - knots[None, :], 0.0)
-        B = (0.5 * relu * relu) @ C
-        B[:, 0] += s - knots[0]
+        B = _basis(s, knots, relu, C)
         if self.any_censored:
-            relu_fit = np.maximum(s_fit[:, None] - knots[None, :], 0.0)
-            B_fit = (0.5 * relu_fit * relu_fit) @ C
-            B_fit[:, 0] += s_fit - knots[0]
+            B_fit = _basis(s_fit, knots, np.maximum(s_fit[:, None] - knots[None, :], 0.0), C)
         else:  # the same rows: the same basis
             B_fit = B
         A = self.A
@@ -418,9 +402,7 @@ class _Profile:
         g = float(coef[0] - coef[1]) + B @ slopes
         r = y - g
         r[censored] = np.minimum(self.cap - g[censored], 0.0)
-        values = relu @ C
-        values[:, 0] += 1.0
-        return float(np.sum(self.w * r * r)), r, values @ slopes
+        return float(np.sum(self.w * r * r)), r, _values(relu, C) @ slopes
 
     def sse_many(self, thetas: NDArray[np.float64]) -> NDArray[np.float64]:
         """The profile SSE of each row of ``thetas``, as :meth:`__call__` (rounding
