@@ -58,6 +58,14 @@ from uq_surrogates.regions import adaptive_initial_size
 import uqcore
 from uqcore.params import RandomParameter
 
+#: The midpoint row with the bracket (and, below, with the level share on top).
+_BRACKET = {
+    "boundary_estimate": "midpoint",
+    "region2_model": "auto",
+    "acquisition": "exceedance",
+    "bracket_budget": 0.01,
+}
+
 #: The adaptive rows every 1-D onset runs after its first three.
 ONSET_ROWS = [
     (
@@ -88,23 +96,12 @@ ONSET_ROWS = [
     (
         "two-region (midpoint, region 2 auto, exceedance, bracket 0.01)",
         "two-region-quadratic",
-        {
-            "boundary_estimate": "midpoint",
-            "region2_model": "auto",
-            "acquisition": "exceedance",
-            "bracket_budget": 0.01,
-        },
+        _BRACKET,
     ),
     (
         "two-region (midpoint, region 2 auto, exceedance, bracket 0.01, level share)",
         "two-region-quadratic",
-        {
-            "boundary_estimate": "midpoint",
-            "region2_model": "auto",
-            "acquisition": "exceedance",
-            "bracket_budget": 0.01,
-            "level_share": LEVEL_SHARE,
-        },
+        _BRACKET | {"level_share": LEVEL_SHARE},
     ),
     (
         "two-region (anchored, region 2 gp, exceedance, level share)",
@@ -115,14 +112,7 @@ ONSET_ROWS = [
         "two-region (midpoint, region 2 auto, exceedance, bracket 0.01, level share from "
         "bisection)",
         "two-region-quadratic",
-        {
-            "boundary_estimate": "midpoint",
-            "region2_model": "auto",
-            "acquisition": "exceedance",
-            "bracket_budget": 0.01,
-            "level_share": LEVEL_SHARE,
-            "level_share_from": "bisection",
-        },
+        _BRACKET | {"level_share": LEVEL_SHARE, "level_share_from": "bisection"},
     ),
     ("gp", "gp", {}),
 ]

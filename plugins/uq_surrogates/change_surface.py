@@ -195,21 +195,10 @@ class ChangeSurface(TwoRegionSurrogate):
         puts no point above the level. Default ``False``; ``fit`` and ``suggest`` do not
         use it.
 
-    level_share
-        A fraction in [0, 1] (default 0: off) of the runs :meth:`suggest` places, given
-        levels above the threshold, on the level contours alone, before any other rule
-        (fill, bracket, bisection): run ``r`` of the design is one where ``floor((r + 1)
-        share)`` exceeds ``floor(r share)`` (1/3: every third run). They go where the
-        regional fits' ``1[y > L]`` is least sure, AK-MCS's ``Phi(-|f - L| / s)`` on each
-        level (Echard et al. 2011), summed, times the input density, ``s`` the regional
-        spread of the acquisitions with a Gaussian-process region 2's posterior sd scaled
-        as in the extrapolation band; so that a boundary or a fill that wins every
-        comparison (a regional spread that is too sure far from the runs loses it) does
-        not take every run.
-    level_share_from
-        Which runs the level share takes: ``"any"`` (default: every share run, before
-        any other rule) or ``"bisection"`` (a share run only where the rules would
-        bisect the boundary or its bracket; fills and the other rules' runs stay theirs).
+    level_share, level_share_from
+        A share of :meth:`suggest`'s runs on the level contours (AK-MCS's learning
+        function on region 2's fit), and which runs it takes, as in
+        :class:`~uq_surrogates.two_region.TwoRegionQuadratic` (default 0: off).
     Attributes
     ----------
     exponents_, level_value_, reference_
